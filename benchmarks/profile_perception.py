@@ -15,8 +15,8 @@ import sys
 
 import cv2
 
-from tauframe.bench import bench_config, framework_pass, parse_size, render, scene_for
-from tauframe.commands import load_registry
+from tauframe.cli.commands import load_registry
+from tauframe.experiments.bench import bench_config, framework_pass, parse_size, render, scene_for
 
 
 def main(argv: list[str]) -> int:

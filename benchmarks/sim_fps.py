@@ -26,9 +26,9 @@ from typing import Any
 def render_ms(config: str, renderer: str, texturing: str, n: int) -> dict[str, Any]:
     import numpy as np
 
-    from tauframe.commands import load_registry
-    from tauframe.config import load
-    from tauframe.types import Command
+    from tauframe.cli.commands import load_registry
+    from tauframe.config.model import load
+    from tauframe.core.types import Command
 
     sets = [f"platform.renderer={renderer}", f"platform.egl_texturing={texturing}"]
     cfg: Any = load(config, load_registry(), sets)
@@ -52,10 +52,10 @@ def render_ms(config: str, renderer: str, texturing: str, n: int) -> dict[str, A
 
 
 def closed_loop(config: str, renderer: str) -> dict[str, Any]:
-    from tauframe.commands import load_registry
-    from tauframe.config import dump, load
-    from tauframe.pipeline import Pipeline
-    from tauframe.runlog import RunLog
+    from tauframe.cli.commands import load_registry
+    from tauframe.config.model import dump, load
+    from tauframe.core.pipeline import Pipeline
+    from tauframe.io.runlog import RunLog
 
     registry = load_registry()
     cfg: Any = load(config, registry, [f"platform.renderer={renderer}"])

@@ -49,10 +49,10 @@ KEYS = (
 
 
 def run_seed(config: str, seed: int, sets: list[str], out: str | None) -> dict[str, Any]:
-    from tauframe.commands import load_registry
-    from tauframe.config import dump, load
-    from tauframe.pipeline import FrameResult, Pipeline
-    from tauframe.runlog import RunLog, true_tau
+    from tauframe.cli.commands import load_registry
+    from tauframe.config.model import dump, load
+    from tauframe.core.pipeline import FrameResult, Pipeline
+    from tauframe.io.runlog import RunLog, true_tau
 
     registry = load_registry()
     cfg: Any = load(config, registry, [*sets, f"seed={seed}", f"platform.seed={seed}"])
@@ -125,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     seeds = list(range(args.first, args.first + args.seeds))
     if args.jobs > 1:
-        from tauframe.executors import SINGLE_THREAD
+        from tauframe.experiments.executors import SINGLE_THREAD
 
         os.environ.update(SINGLE_THREAD)  # inherited by the workers: no thread fights
         with ProcessPoolExecutor(args.jobs) as pool:

@@ -133,7 +133,7 @@ def run_checks(timeout_s: float = PROBE_TIMEOUT_S) -> tuple[list[Check], list[di
     egl = _start(EGL_PROBE)
     deadline = time.monotonic() + timeout_s
     checks = [_python()]
-    from . import __version__
+    from tauframe import __version__
 
     checks.append(Check("tauframe", "ok", __version__))
     for module, dist, what in CORE:
@@ -172,8 +172,8 @@ def _python() -> Check:
 
 
 def _plugins() -> tuple[list[dict[str, str]], str]:
-    from .commands import load_registry
-    from .errors import PluginError
+    from tauframe.cli.commands import load_registry
+    from tauframe.errors import PluginError
 
     try:
         registry = load_registry()
@@ -201,7 +201,7 @@ def cmd_doctor(args: argparse.Namespace) -> int:
         return 1 if failed else 0
     from rich.table import Table
 
-    from .commands import _console
+    from tauframe.cli.commands import _console
 
     style = {"ok": "green", "warn": "yellow", "error": "bold red"}
     table = Table(title="tauframe doctor")

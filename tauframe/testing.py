@@ -19,11 +19,10 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ValidationError
 
-from .config import tagged_config
-from .registry import StageInfo
-from .stages import KINDS
-from .synthetic import make_texture
-from .types import (
+from tauframe.config.model import tagged_config
+from tauframe.core.stages import KINDS
+from tauframe.core.synthetic import make_texture
+from tauframe.core.types import (
     CameraModel,
     Command,
     ControlState,
@@ -34,6 +33,7 @@ from .types import (
     TauField,
     Truth,
 )
+from tauframe.extend.registry import StageInfo
 
 __all__ = [
     "check_controller",

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from tauframe.manager import build_plugin_manager
-from tauframe.registry import Registry, build_registry
+from tauframe.extend.manager import build_plugin_manager
+from tauframe.extend.registry import Registry, build_registry
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = ROOT.parent / "shared" / "data"

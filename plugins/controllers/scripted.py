@@ -18,8 +18,8 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import Command, ControlState, Readings
+from tauframe.core.types import Command, ControlState, Readings
+from tauframe.extend.hookspecs import Register, hookimpl
 
 
 class Step(BaseModel):

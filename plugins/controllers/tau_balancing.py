@@ -19,9 +19,9 @@ from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.supervisor import usable
-from tauframe.types import Command, ControlState, Readings
+from tauframe.core.supervisor import usable
+from tauframe.core.types import Command, ControlState, Readings
+from tauframe.extend.hookspecs import Register, hookimpl
 
 
 class Pair(BaseModel):

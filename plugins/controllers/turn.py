@@ -29,9 +29,9 @@ from typing import ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.supervisor import usable
-from tauframe.types import Command, ControlState, Readings
+from tauframe.core.supervisor import usable
+from tauframe.core.types import Command, ControlState, Readings
+from tauframe.extend.hookspecs import Register, hookimpl
 
 from .tau_balancing import Pair, saturate
 

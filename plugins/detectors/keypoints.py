@@ -13,8 +13,8 @@ from typing import Any
 import cv2
 import numpy as np
 
-from tauframe.tracker import allowed
-from tauframe.types import FloatArray
+from tauframe.core.tracker import allowed
+from tauframe.core.types import FloatArray
 
 __all__ = ["allowed", "empty", "strongest", "to_points"]
 

@@ -12,8 +12,8 @@ from typing import ClassVar, Literal
 import cv2
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import FloatArray, Image
+from tauframe.core.types import FloatArray, Image
+from tauframe.extend.hookspecs import Register, hookimpl
 
 from .keypoints import allowed, empty, to_points
 

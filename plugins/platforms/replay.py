@@ -29,18 +29,18 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from tauframe.datafiles import (
+from tauframe.config.settings import Intrinsics
+from tauframe.core.geometry import rotation_vector
+from tauframe.core.types import CameraModel, Command, FloatArray, Frame, Image, Truth
+from tauframe.errors import DataError
+from tauframe.extend.hookspecs import Register, hookimpl
+from tauframe.io.datafiles import (
     IMAGE_SUFFIXES,
     natural_key,
     read_numbers,
     read_poses,
     read_times,
 )
-from tauframe.errors import DataError
-from tauframe.geometry import rotation_vector
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.settings import Intrinsics
-from tauframe.types import CameraModel, Command, FloatArray, Frame, Image, Truth
 
 
 class ReplayConfig(BaseModel):

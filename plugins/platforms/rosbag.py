@@ -18,8 +18,10 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from tauframe.config.settings import Intrinsics
+from tauframe.core.types import CameraModel, Command, Frame, Truth
 from tauframe.errors import DataError, UserError
-from tauframe.hookspecs import Register, hookimpl
+from tauframe.extend.hookspecs import Register, hookimpl
 from tauframe.ros.convert import (
     OmegaWindow,
     camera_from_base,
@@ -29,8 +31,6 @@ from tauframe.ros.convert import (
     raw_image_of,
     stamp_to_s,
 )
-from tauframe.settings import Intrinsics
-from tauframe.types import CameraModel, Command, Frame, Truth
 
 IMAGE_TYPES = {"sensor_msgs/msg/Image": False, "sensor_msgs/msg/CompressedImage": True}
 ODOMETRY = "nav_msgs/msg/Odometry"

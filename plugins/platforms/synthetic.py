@@ -14,9 +14,9 @@ from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.synthetic import PlaneScene
-from tauframe.types import Command, Frame
+from tauframe.core.synthetic import PlaneScene
+from tauframe.core.types import Command, Frame
+from tauframe.extend.hookspecs import Register, hookimpl
 
 
 class SyntheticConfig(BaseModel):

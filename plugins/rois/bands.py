@@ -13,8 +13,8 @@ from typing import Annotated, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import Roi
+from tauframe.core.types import Roi
+from tauframe.extend.hookspecs import Register, hookimpl
 
 RoiName = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$", max_length=32)]
 

@@ -11,8 +11,8 @@ from typing import ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import Roi
+from tauframe.core.types import Roi
+from tauframe.extend.hookspecs import Register, hookimpl
 
 
 class GridConfig(BaseModel):

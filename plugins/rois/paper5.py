@@ -12,8 +12,8 @@ from typing import ClassVar
 
 from pydantic import BaseModel, ConfigDict
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import Roi
+from tauframe.core.types import Roi
+from tauframe.extend.hookspecs import Register, hookimpl
 
 #: name -> (x0, y0, x1, y1) as fractions of width and height
 PAPER5 = {

@@ -5,7 +5,7 @@ radially away from the focus of expansion (the principal point) with
 |dr/dt| = |r| v / Z, so |r| / |dr/dt| = Z / v is its time-to-transit. A rotation adds
 depth-free flow and moves the focus of expansion; with ``derotate`` and a known
 angular velocity that flow is subtracted first (see
-:func:`tauframe.geometry.flow_terms`), which puts the focus of expansion back at
+:func:`tauframe.core.geometry.flow_terms`), which puts the focus of expansion back at
 the principal point. Being a ratio of magnitudes this tau is never negative, so a
 receding feature looks like an approaching one; the ``radial`` estimator keeps
 the sign.
@@ -18,9 +18,9 @@ from typing import ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.geometry import flow_terms
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import BoolArray, CameraModel, FloatArray, Flow, TauField
+from tauframe.core.geometry import flow_terms
+from tauframe.core.types import BoolArray, CameraModel, FloatArray, Flow, TauField
+from tauframe.extend.hookspecs import Register, hookimpl
 
 
 class MagnitudeConfig(BaseModel):

@@ -9,7 +9,7 @@ centre) gets a negative tau, i.e. minus the time since it was at the camera.
 The default ``midpoint`` form takes r_mid = (r0 + r1) / 2 with the flow
 (r1 - r0) / dt of the same interval: (Z0 + Z1) / (2 v), the exact tau at the
 interval's midpoint time, where the forward form r1 is one whole frame late
-(Z0 / v). See :func:`tauframe.geometry.flow_terms` for derotation.
+(Z0 / v). See :func:`tauframe.core.geometry.flow_terms` for derotation.
 
 ``negative: drop`` (default) removes negative values before they reach a ROI: a
 steering law reads tau as the time until a feature is reached, and a mixture of
@@ -26,9 +26,9 @@ from typing import ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.geometry import flow_terms
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import CameraModel, FloatArray, Flow, TauField
+from tauframe.core.geometry import flow_terms
+from tauframe.core.types import CameraModel, FloatArray, Flow, TauField
+from tauframe.extend.hookspecs import Register, hookimpl
 
 from .magnitude import keep
 

@@ -16,7 +16,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from tauframe.types import FloatArray, Image
+from tauframe.core.types import FloatArray, Image
 
 #: sensor_msgs/Image encodings accepted, with their channel count
 RAW_ENCODINGS: dict[str, int] = {

@@ -24,8 +24,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
 from tauframe.errors import UserError
-
-from .settings import DdsSettings, QosSettings
+from tauframe.ros.settings import DdsSettings, QosSettings
 
 #: domain id -> (xml, Domain): Cyclone configures a domain once per process, so a
 #: second session on the same id (the tests' robot and simulator) shares it
@@ -91,7 +90,7 @@ def qos(settings: QosSettings, type_hash: str | None = None) -> Qos:
 
 
 def _hash(msg_type: type) -> str | None:
-    from .msgs import TYPE_HASHES, TYPES
+    from tauframe.ros.msgs import TYPE_HASHES, TYPES
 
     name = next((n for n, c in TYPES.items() if c is msg_type), None)
     return TYPE_HASHES.get(name) if name is not None else None

@@ -7,7 +7,7 @@ platform on a machine without the ``ros`` extra.
 
 from __future__ import annotations
 
-from tauframe.hookspecs import Register, hookimpl
+from tauframe.extend.hookspecs import Register, hookimpl
 
 from .platform import JackalPlatform
 

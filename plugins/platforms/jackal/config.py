@@ -6,8 +6,8 @@ from typing import Any, Literal
 
 from pydantic import Field
 
+from tauframe.config.settings import Intrinsics
 from tauframe.ros.settings import Wire
-from tauframe.settings import Intrinsics
 
 
 class JackalConfig(Wire):

@@ -18,9 +18,9 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import BaseModel
 
+from tauframe.core.types import CameraModel, Command, Frame, Truth
 from tauframe.errors import DataError
 from tauframe.ros.convert import OdomSample, OmegaWindow, camera_from_base, grey_of
-from tauframe.types import CameraModel, Command, Frame, Truth
 
 from .backend import Backend, make_backend
 from .config import JackalConfig

@@ -9,7 +9,7 @@ Nothing imports pybullet until a platform is entered.
 
 from __future__ import annotations
 
-from tauframe.hookspecs import Register, hookimpl
+from tauframe.extend.hookspecs import Register, hookimpl
 
 from .eulerian import EulerianTau
 from .platform import PybulletPlatform

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.types import CameraModel, FloatArray
+from tauframe.core.types import CameraModel, FloatArray
 
 #: where each renderer samples pixel (i, j) in window coordinates measured from the
 #: top-left image corner, minus (i, j): OpenGL samples pixel centres; TinyRenderer

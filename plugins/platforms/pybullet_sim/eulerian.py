@@ -9,7 +9,7 @@ and laws on ideal sensing — the ablation against perceived sensing.
 
 Design: a tau stage gets ``(flow, camera, omega)``, not the frame, so this stage
 also has the optional ``observe(frame)``, which Pipeline.perceive calls just before
-``estimate`` (see tauframe.stages.TauEstimator). ``estimate`` without a fresh
+``estimate`` (see tauframe.core.stages.TauEstimator). ``estimate`` without a fresh
 ``observe`` is an error rather than a silent reuse of an old frame's depth.
 """
 
@@ -20,8 +20,8 @@ from typing import ClassVar
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from tauframe.core.types import CameraModel, FloatArray, Flow, Frame, TauField
 from tauframe.errors import UserError
-from tauframe.types import CameraModel, FloatArray, Flow, Frame, TauField
 
 
 class EulerianConfig(BaseModel):

@@ -21,7 +21,7 @@ from typing import Any
 
 import cv2
 
-from tauframe.types import Image
+from tauframe.core.types import Image
 
 #: the 8 corners of a slab centred at the origin: x along the wall, y across, z up
 _CORNERS = [(sx, sy, sz) for sz in (0, 1) for sy in (-1, 1) for sx in (-1, 1)]

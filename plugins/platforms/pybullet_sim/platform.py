@@ -20,8 +20,8 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from tauframe.core.types import Command, FloatArray, Frame, IntArray, Truth
 from tauframe.errors import UserError
-from tauframe.types import Command, FloatArray, Frame, IntArray, Truth
 
 from . import camera as cam
 from .episode import Episode

@@ -21,7 +21,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.types import FloatArray
+from tauframe.core.types import FloatArray
 
 
 class SkidSteerConfig(BaseModel):

@@ -24,7 +24,7 @@ from typing import Any, Literal
 import cv2
 import numpy as np
 
-from tauframe.types import FloatArray, Image
+from tauframe.core.types import FloatArray, Image
 
 from .meshes import write_slab
 from .renderer import quiet_fds

@@ -22,7 +22,7 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.types import Image
+from tauframe.core.types import Image
 
 
 class TextureConfig(BaseModel):

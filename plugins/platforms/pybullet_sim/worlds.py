@@ -18,8 +18,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from tauframe.core.types import FloatArray
 from tauframe.errors import DataError
-from tauframe.types import FloatArray
 
 Point = tuple[float, float]
 
@@ -254,7 +254,7 @@ def load_world_file(path: Path, cfg: WorldConfig) -> World:
     """A YAML world: ``walls: [[x0, y0, x1, y1], ...]`` (slab centre lines),
     ``start: [x, y, yaw]``, ``goal: [[x0, y0], [x1, y1]]``, optional
     ``centreline: [[x, y], ...]`` and ``width_m``."""
-    from tauframe.config import read_yaml
+    from tauframe.config.model import read_yaml
     from tauframe.errors import ConfigError
 
     try:

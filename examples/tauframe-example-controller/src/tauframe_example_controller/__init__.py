@@ -13,8 +13,7 @@ from typing import ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.hookspecs import Register, hookimpl
-from tauframe.types import Command, ControlState, Readings
+from tauframe import Command, ControlState, Readings, Register, hookimpl
 
 
 class CenteringConfig(BaseModel):

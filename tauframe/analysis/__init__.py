@@ -1,0 +1,1 @@
+"""Looking at results: theory, ground truth, tau evaluation, plots and reports."""

@@ -1,0 +1,293 @@
+"""``tauframe eval-tau PATH``: how close the configured perception's tau is to the truth.
+
+It runs the config's tracker and tau estimator (the seed pipeline by default) over
+a KITTI-style folder and compares each feature's tau with its true
+time-to-transit at the same frame (:mod:`tauframe.analysis.groundtruth`), reporting the
+ratio tau_est / tau_true: its median, inter-quartile range and count, overall and
+per ROI of the config's layout, plus per ROI the median over frames of the ratio
+of the ROI statistic (what a steering law sees) to the same statistic of the
+truth. A ratio, not a difference, because tau spans 0.5 s to a minute across one
+image and a steering law compares taus relative to each other.
+
+Where poses (given or estimated by PnP) are known, the angular velocity between
+frames is passed to the estimator, so ``--set tau.derotate=true`` evaluates
+derotation with it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from collections.abc import Sequence as Seq
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel
+
+from tauframe.analysis.groundtruth import GroundTruth, Sequence, load_sequence
+from tauframe.cli import add_set_option
+from tauframe.config.settings import RoiStatistics
+from tauframe.core.geometry import angular_velocity, forward_speed
+from tauframe.core.roistats import read_rois
+from tauframe.core.stages import RoiLayout, TauEstimator
+from tauframe.core.tracker import Tracker
+from tauframe.core.types import FloatArray, Frame, Roi, TauField
+from tauframe.errors import UserError
+from tauframe.extend.registry import Registry
+
+PERCEPTION = ("detector", "flow", "tau", "rois")
+
+
+def perception_config(
+    config: str | None, sets: Seq[str], path: Path, registry: Registry
+) -> BaseModel:
+    """The pipeline config to evaluate; sections it lacks are the seed pipeline's, so
+    ``--set tau.derotate=true`` works without a config file. Its platform is ignored
+    (eval-tau supplies the frames) and defaults to a replay of PATH to validate."""
+    from tauframe.config.model import DEFAULTS, apply_overrides, read_yaml, validate
+
+    data: dict[str, Any] = read_yaml(Path(config)) if config else {}
+    for section in PERCEPTION:
+        data.setdefault(section, {"type": DEFAULTS[section]})
+    data.setdefault("platform", {"type": "replay", "path": str(path)})
+    source = config or "eval-tau"
+    return validate(apply_overrides(data, sets, source), registry, source)
+
+
+def ratio_stats(ratios: FloatArray) -> dict[str, Any]:
+    if not len(ratios):
+        return {"median_ratio": None, "iqr": None, "q25": None, "q75": None, "n": 0}
+    q25, q50, q75 = np.percentile(ratios, [25, 50, 75])
+    return {
+        "median_ratio": _r(q50),
+        "iqr": _r(q75 - q25),
+        "q25": _r(q25),
+        "q75": _r(q75),
+        "n": len(ratios),
+    }
+
+
+def _r(x: float | None, digits: int = 4) -> float | None:
+    return None if x is None or not math.isfinite(x) else round(float(x), digits)
+
+
+def evaluate(
+    seq: Sequence,
+    config: BaseModel,
+    registry: Registry,
+    speed: float | None = None,
+    views: int = 5,
+    max_reproj: float = 2.0,
+    max_frames: int | None = None,
+) -> dict[str, Any]:
+    """Run the perception over ``seq`` and score its tau against the truth."""
+    c: Any = config
+
+    def stage(kind: str, cfg: Any) -> Any:
+        return registry.get(kind, cfg.type).cls(cfg)
+
+    tracker = Tracker(stage("detector", c.detector), stage("flow", c.flow), c.supervisor.redetect)
+    tau: TauEstimator = stage("tau", c.tau)
+    layout: RoiLayout = stage("rois", c.rois)
+    stats: RoiStatistics = c.rois
+    regions = layout.regions(seq.camera.width, seq.camera.height)
+    truth = GroundTruth(seq, speed, views, max_reproj)
+    est: list[FloatArray] = []
+    true: list[FloatArray] = []
+    where: list[FloatArray] = []
+    value_ratios: dict[str, list[float]] = {r.name: [] for r in regions}
+    motion: list[dict[str, Any]] = []
+    n_dropped = n_tau = 0
+    n = len(seq.files) if max_frames is None else min(max_frames, len(seq.files))
+    for k in range(n):
+        frame = Frame(k, float(seq.times[k]), _image(seq, k), seq.camera)
+        flow, _ = tracker.step(frame)
+        if k == 0:
+            truth.start(tracker.tracks.ids, tracker.tracks.points)
+            continue
+        pose = truth.step(k, flow.ids, flow.points0, flow.points)
+        dt = float(seq.times[k] - seq.times[k - 1])
+        prev = truth.poses[k - 1]
+        omega = None if truth.source == "speed" else angular_velocity(prev, pose, dt)
+        v = forward_speed(prev, pose, dt)
+        rotation = math.degrees(float(np.linalg.norm(omega)) * dt) if omega is not None else None
+        motion.append({"frame": k, "forward_m": _r(v * dt), "rotation_deg": _r(rotation, 3)})
+        field = tau.estimate(flow, seq.camera, omega)
+        n_dropped += field.n_dropped
+        n_tau += len(field)
+        if v <= 1e-6 or not len(field):
+            continue
+        sel = np.isin(flow.ids, field.ids)
+        depth = dict(
+            zip(
+                flow.ids[sel].tolist(),
+                truth.depth(k, flow.ids[sel], flow.points0[sel], flow.points[sel]),
+                strict=True,
+            )
+        )
+        tt = np.array([depth[i] for i in field.ids.tolist()]) / v
+        ok = np.isfinite(tt) & (tt > 0)
+        est.append(field.tau[ok])
+        true.append(tt[ok])
+        where.append(field.points[ok])
+        _roi_values(field, ok, tt, regions, stats, value_ratios)
+    e, t = np.concatenate([np.zeros(0), *est]), np.concatenate([np.zeros(0), *true])
+    pts = np.concatenate([np.zeros((0, 2)), *where])
+    ratios = e / t
+    per_roi = {}
+    for roi in regions:
+        inside = roi.contains(pts)
+        vr = value_ratios[roi.name]
+        per_roi[roi.name] = {
+            **ratio_stats(ratios[inside]),
+            "value_ratio": _r(float(np.median(vr))) if vr else None,
+            "value_frames": len(vr),
+        }
+    first = motion[0]["forward_m"] if motion else None
+    return {
+        "path": str(seq.path),
+        "frames": n,
+        "truth": truth.source + ("+depth" if seq.depth0 is not None else ""),
+        "tau": c.tau.model_dump(mode="json"),
+        **ratio_stats(ratios),
+        "n_tau": n_tau,
+        "n_no_truth": n_tau - len(ratios),
+        "n_dropped": n_dropped,
+        "speed_m_per_frame": speed if speed is not None else first,
+        "motion": motion,
+        "per_roi": per_roi,
+    }
+
+
+def _image(seq: Sequence, k: int) -> Any:
+    import cv2
+
+    from tauframe.errors import DataError
+
+    image = cv2.imread(str(seq.files[k]), cv2.IMREAD_GRAYSCALE)
+    if image is None:
+        raise DataError(f"{seq.files[k]}: frame {k}: cannot read this image")
+    if image.shape != (seq.camera.height, seq.camera.width):
+        raise DataError(
+            f"{seq.files[k]}: frame {k}: size {image.shape[1]}x{image.shape[0]} differs"
+            f" from frame 0's {seq.camera.width}x{seq.camera.height}"
+        )
+    return image
+
+
+def _roi_values(
+    field: TauField,
+    ok: Any,
+    tt: FloatArray,
+    regions: list[Roi],
+    stats: RoiStatistics,
+    out: dict[str, list[float]],
+) -> None:
+    """Per ROI, the ROI statistic of the estimates over that of the truth, on the same
+    features (those with a truth)."""
+    ids, pts = field.ids[ok], field.points[ok]
+    got = read_rois(TauField(ids, pts, field.tau[ok]), regions, stats)
+    want = read_rois(TauField(ids, pts, tt[ok]), regions, stats)
+    for name, reading in got.items():
+        ref = want[name].value
+        if reading.value is not None and ref is not None and ref > 0:
+            out[name].append(reading.value / ref)
+
+
+# --- command line ----------------------------------------------------------------
+
+
+def add_parser(sub: Any) -> None:
+    sp = sub.add_parser(
+        "eval-tau",
+        help="compare tau with the ground truth of a KITTI-style folder",
+        description="Run the config's tracker and tau estimator over a recorded folder and"
+        " report tau_est / tau_true (median, IQR, count) overall and per ROI; the truth"
+        " is Z / v_forward from poses.txt (triangulation) or a frame-0 depth (PnP).",
+    )
+    sp.add_argument("path", help="folder: images (or image_0/), calib.txt, poses.txt, depth")
+    sp.add_argument("--config", help="pipeline YAML (default: the seed pipeline)")
+    add_set_option(sp, "tau.derotate=true")
+    sp.add_argument("--json", action="store_true", help="print one JSON object")
+    sp.add_argument("--camera", metavar="FX,FY,CX,CY", help="intrinsics without calib.txt")
+    sp.add_argument(
+        "--baseline",
+        type=float,
+        metavar="M",
+        help="stereo baseline for disparity.png (default: from calib.txt P1)",
+    )
+    sp.add_argument("--fps", type=float, default=10.0, help="frame rate without times.txt")
+    sp.add_argument(
+        "--speed",
+        type=float,
+        metavar="M_PER_FRAME",
+        help="no poses.txt: assume straight motion at this speed instead of PnP",
+    )
+    sp.add_argument(
+        "--views",
+        type=int,
+        default=5,
+        help="tracked positions triangulated per feature (with poses; >= 2)",
+    )
+    sp.add_argument(
+        "--max-reproj-px",
+        type=float,
+        default=2.0,
+        help="a feature whose 3-D point misses its track by more has no truth",
+    )
+    sp.add_argument("--max-frames", type=int, metavar="N", help="use the first N frames")
+    sp.set_defaults(handler=cmd_eval_tau)
+
+
+def cmd_eval_tau(args: argparse.Namespace) -> int:
+    from tauframe.cli.commands import load_registry
+
+    if args.views < 2:
+        raise UserError(f"--views: at least 2 views are needed to triangulate (got {args.views})")
+    if args.max_frames is not None and args.max_frames < 2:
+        raise UserError(f"--max-frames: at least 2 frames are needed (got {args.max_frames})")
+    if args.fps <= 0 or args.max_reproj_px <= 0 or (args.speed is not None and args.speed <= 0):
+        raise UserError("--fps, --max-reproj-px and --speed must be > 0")
+    path = Path(args.path).expanduser()
+    registry = load_registry()
+    config = perception_config(args.config, args.sets, path, registry)
+    seq = load_sequence(path, args.camera, args.baseline, args.fps)
+    if args.speed is not None and seq.poses is not None:
+        raise UserError(f"--speed: {path} has poses.txt; --speed is for folders without poses")
+    report = evaluate(
+        seq, config, registry, args.speed, args.views, args.max_reproj_px, args.max_frames
+    )
+    if args.json:
+        print(json.dumps(report))
+    else:
+        print_report(report)
+    return 0
+
+
+def print_report(report: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    tau = report["tau"]
+    title = f"eval-tau {report['path']}  (tau: {tau.get('type')}"
+    title += f", derotate={tau.get('derotate')}, truth: {report['truth']})"
+    table = Table(title=title)
+    for col in ("roi", "median ratio", "IQR", "q25", "q75", "n", "ROI value ratio"):
+        table.add_column(col, justify="left" if col == "roi" else "right")
+    rows = [
+        ("all", report, None),
+        *((k, v, v["value_ratio"]) for k, v in report["per_roi"].items()),
+    ]
+    for name, s, value in rows:
+        cells = [s["median_ratio"], s["iqr"], s["q25"], s["q75"], s["n"], value]
+        table.add_row(name, *("-" if x is None else str(x) for x in cells))
+    console = Console()
+    console.print(table)
+    speed = report["speed_m_per_frame"]
+    console.print(
+        f"frames {report['frames']}, tau values {report['n_tau']} ({report['n_no_truth']} without"
+        f" truth, {report['n_dropped']} dropped by the estimator), forward motion"
+        f" {speed} m/frame from frame 0 to 1"
+    )

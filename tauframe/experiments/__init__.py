@@ -1,0 +1,1 @@
+"""Many runs at once: sweeps, their executors and the perception benchmark."""

@@ -1,0 +1,250 @@
+"""Executing a sweep's runs: one run in a worker, a local process pool, a Ray cluster.
+
+A run is an ordinary run directory (the same Pipeline and RunLog as ``tauframe run``).
+Workers are spawn-started and single-threaded (OpenCV, OpenMP, BLAS), so N workers on
+N cores do not fight over them; the limits must be set before numpy and OpenCV load,
+which is why this module and :mod:`tauframe.experiments.sweep` import nothing heavy at import
+time. A run's failure is returned as its status, never raised, so one bad run does
+not stop the others; a SIGINT interrupts the runs in progress, which record it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from tauframe.errors import UserError
+
+#: set in every worker before numpy, OpenCV or a BLAS is loaded
+SINGLE_THREAD = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "NUMEXPR_NUM_THREADS": "1",
+    "LP_NUM_THREADS": "1",  # Mesa llvmpipe (EGL without a GPU) renders on every core
+}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep: where it goes, what it is, and its resolved config."""
+
+    name: str  # directory under <sweep>/runs
+    variant: str
+    world: str | None
+    seed: int
+    params: dict[str, Any]
+    config_yaml: str = field(repr=False)
+    source: str = ""
+
+
+# --- one run, in a worker -------------------------------------------------------------
+
+
+def finished(run_dir: Path, config_yaml: str) -> bool:
+    """A run is done when it holds this exact config and a summary without error."""
+    try:
+        summary = json.loads((run_dir / "summary.json").read_text())
+        same = (run_dir / "config.yaml").read_text() == config_yaml
+    except (OSError, ValueError):
+        return False
+    return bool(same and summary.get("error") is None and not summary.get("interrupted"))
+
+
+#: what a run writes; an earlier attempt's copies go first, or a run that fails
+#: before writing its own would look finished (or failed) with the old ones
+RUN_FILES = ("config.yaml", "frames.csv", "summary.json", "error.txt")
+
+
+def clear(run_dir: Path) -> None:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for name in RUN_FILES:
+        (run_dir / name).unlink(missing_ok=True)
+
+
+_ACTIVE = False  # a run is in progress in this worker: SIGINT interrupts it
+
+
+def _on_sigint(signum: int, frame: Any) -> None:
+    if _ACTIVE:
+        raise KeyboardInterrupt
+
+
+_NUMPY_BEFORE_INIT: bool | None = None  # None: worker_init has not run here
+
+
+def worker_init() -> None:
+    """Single-threaded numerics, set before numpy and OpenCV are imported, and a
+    SIGINT that interrupts a run (which then records it) but not an idle worker."""
+    import signal
+    import sys
+
+    global _NUMPY_BEFORE_INIT
+    _NUMPY_BEFORE_INIT = "numpy" in sys.modules  # then BLAS may have its threads already
+    os.environ.update(SINGLE_THREAD)
+    import cv2
+
+    cv2.setNumThreads(1)
+    signal.signal(signal.SIGINT, _on_sigint)
+
+
+def thread_limits() -> dict[str, Any]:
+    """What a worker runs with: the environment limits, OpenCV's thread count, and
+    whether numpy was loaded before worker_init could set them (it must not be)."""
+    import cv2
+
+    limits: dict[str, Any] = {k: os.environ.get(k) for k in SINGLE_THREAD}
+    return {**limits, "cv2": cv2.getNumThreads(), "numpy_before_init": _NUMPY_BEFORE_INIT}
+
+
+@dataclass
+class _Cache:
+    registry: Any = None
+
+
+_CACHE = _Cache()
+
+
+def execute(spec: RunSpec, run_dir: str) -> dict[str, Any]:
+    """Run one config into ``run_dir``; a failure is returned, never raised."""
+    import traceback
+
+    global _ACTIVE
+    out = Path(run_dir)
+    clear(out)
+    start = time.perf_counter()
+    _ACTIVE = True
+    try:
+        summary = _run(spec, out)
+        status = "interrupted" if summary.get("interrupted") else "ok"
+        if summary.get("error"):
+            status = "failed"
+        result = {"status": status, "error": summary.get("error")}
+    except KeyboardInterrupt:
+        result = {"status": "interrupted", "error": None}
+    except Exception as exc:
+        problems = getattr(exc, "problems", None)
+        text = "; ".join(problems) if problems else str(exc)
+        result = {"status": "failed", "error": f"{type(exc).__name__}: {text}"}
+        (out / "error.txt").write_text(traceback.format_exc())
+    finally:
+        _ACTIVE = False
+    result["wall_s"] = round(time.perf_counter() - start, 3)
+    return result
+
+
+def _run(spec: RunSpec, out: Path) -> dict[str, Any]:
+    import traceback
+
+    from tauframe.cli.commands import load_registry
+    from tauframe.config.model import validate
+    from tauframe.core.pipeline import Pipeline
+    from tauframe.io.runlog import RunLog
+
+    if _CACHE.registry is None:
+        _CACHE.registry = load_registry()
+    registry = _CACHE.registry
+    config: Any = validate(yaml.safe_load(spec.config_yaml), registry, spec.source)
+    pipeline = Pipeline(config, registry, spec.source)
+    log = RunLog(out, spec.config_yaml, config.rois, config.run.flush_s)
+    interrupted, error = False, None
+    try:
+        pipeline.run(log, config.run.max_frames)
+    except KeyboardInterrupt:
+        interrupted = True
+    except Exception as exc:
+        error = f"{type(exc).__name__}: {exc}"
+        (out / "error.txt").write_text(traceback.format_exc())
+    finally:
+        facts, metrics = dict(pipeline.platform.facts()), dict(pipeline.platform.metrics())
+        summary = log.close(facts, metrics, config.seed, interrupted, error)
+    return summary
+
+
+def ray_task(spec: RunSpec) -> tuple[dict[str, Any], dict[str, bytes]]:
+    """A run on a Ray worker, in its own temporary folder; the files travel back with
+    the result, so a cluster needs no file system shared with the driver."""
+    import shutil
+    import tempfile
+
+    import cv2
+
+    cv2.setNumThreads(1)
+    tmp = Path(tempfile.mkdtemp(prefix="tauframe-ray-"))
+    try:
+        result = execute(spec, str(tmp))
+        files = {p.name: p.read_bytes() for p in tmp.iterdir() if p.is_file()}
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return result, files
+
+
+# --- executors ----------------------------------------------------------------------
+
+Done = Callable[[RunSpec, dict[str, Any]], None]
+
+
+def run_local(todo: list[RunSpec], out: Path, workers: int, done: Done) -> None:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=worker_init)
+    try:
+        futures = {pool.submit(execute, s, str(out / "runs" / s.name)): s for s in todo}
+        for fut in as_completed(futures):
+            try:
+                result = fut.result()
+            except BrokenProcessPool:
+                result = {"status": "failed", "error": "worker process died (crash or memory)"}
+            done(futures[fut], result)
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def run_ray(
+    todo: list[RunSpec], out: Path, workers: int | None, address: str | None, done: Done
+) -> None:
+    try:
+        import ray
+    except ImportError:
+        raise UserError(
+            "--executor ray: ray is not installed (pip install 'tauframe[ray]')"
+        ) from None
+    address = address or os.environ.get("RAY_ADDRESS") or None
+    options: dict[str, Any] = {"runtime_env": {"env_vars": SINGLE_THREAD}, "log_to_driver": False}
+    if address is None:  # a local instance, sized like the local executor
+        options.update(num_cpus=workers or os.cpu_count() or 1, include_dashboard=False)
+    ray.init(address=address, **options)
+    try:
+        task = ray.remote(num_cpus=1)(ray_task)
+        queue, pending = list(todo), dict[Any, RunSpec]()
+        limit = workers if workers else len(todo)
+        while queue or pending:
+            while queue and len(pending) < limit:
+                spec = queue.pop(0)
+                pending[task.remote(spec)] = spec
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                spec = pending.pop(ref)
+                try:
+                    result, files = ray.get(ref)
+                except ray.exceptions.RayError as exc:
+                    result, files = {"status": "failed", "error": f"ray: {exc}"}, {}
+                folder = out / "runs" / spec.name
+                clear(folder)
+                for name, data in files.items():
+                    (folder / name).write_bytes(data)
+                done(spec, result)
+    finally:
+        ray.shutdown()

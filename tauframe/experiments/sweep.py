@@ -1,0 +1,362 @@
+"""``tauframe sweep``: one pipeline over variants x worlds x seeds, run in parallel.
+
+A sweep file names a base config and what to vary; every combination is an
+ordinary run directory under the sweep directory, so every tool that reads a run
+(``tauframe report``, the plots, ``tauframe run config.yaml``) reads a sweep's runs.
+All runs are resolved and validated before the first one starts: a typo in the
+sixtieth variant fails in a second, not after an hour. Finished runs (their
+``config.yaml`` equal to the resolved config, a summary without error) are skipped
+on a restart, so an interrupted or extended sweep only runs what is missing; a run
+that fails is recorded (``error.txt``, the ``status`` column) and the others go on.
+
+Runs are independent processes (:mod:`tauframe.experiments.executors`): the ``local``
+executor is a spawn-started process pool (a crashing simulator takes down one
+worker, not the sweep), ``ray`` submits the same function to a Ray cluster.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import itertools
+import json
+import os
+import re
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from tauframe.errors import ConfigError, UserError
+from tauframe.experiments.executors import RunSpec, finished
+
+Key = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z0-9_]+)*$")]
+Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.+=-]*$", max_length=64)]
+Overrides = dict[Key, Any]
+
+
+class SweepFile(BaseModel):
+    """The sweep file (docs/ablations.md). Overrides are ``dotted.key: value`` as with
+    ``--set``; they apply in this order: ``set``, ``worlds``, ``variants``, ``grid``,
+    ``zip``, the seed. ``grid`` is a product, ``zip`` pairs its lists element by
+    element, and the named ``variants`` (if any) multiply both."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    version: Literal[1] = 1
+    description: str | None = None
+    base: str = Field(description="pipeline config, relative to the sweep file")
+    set: Overrides = Field(default_factory=dict, description="applied to every run")
+    variants: dict[Name, Overrides] | None = Field(None, min_length=1)
+    grid: dict[Key, Annotated[list[Any], Field(min_length=1)]] = Field(default_factory=dict)
+    zip: dict[Key, Annotated[list[Any], Field(min_length=1)]] = Field(default_factory=dict)
+    seeds: list[Annotated[int, Field(ge=0)]] | Annotated[int, Field(ge=1)] = Field(
+        default_factory=lambda: [0], description="a list, or N for 0..N-1"
+    )
+    seed_keys: list[Key] | None = Field(
+        None, description="keys set to the seed; default seed (and platform.seed if it exists)"
+    )
+    worlds: dict[Name, Overrides] | None = Field(None, min_length=1)
+    metrics: list[str] | None = Field(None, description="results.md columns; default: main ones")
+
+    @field_validator("zip")
+    @classmethod
+    def _equal_lengths(cls, value: dict[str, list[Any]]) -> dict[str, list[Any]]:
+        if len({len(v) for v in value.values()}) > 1:
+            sizes = ", ".join(f"{k}: {len(v)}" for k, v in value.items())
+            raise ValueError(f"lists must have equal lengths (got {sizes})")
+        return value
+
+    @field_validator("seeds")
+    @classmethod
+    def _distinct(cls, value: list[int] | int) -> list[int] | int:
+        if isinstance(value, list) and len(set(value)) != len(value):
+            raise ValueError(f"a seed is repeated (got {value})")
+        return value
+
+    @model_validator(mode="after")
+    def _disjoint(self) -> SweepFile:
+        both = sorted(set(self.grid) & set(self.zip))
+        if both:
+            raise ValueError(f"{', '.join(both)}: in both grid and zip")
+        return self
+
+    @property
+    def seed_list(self) -> list[int]:
+        return list(range(self.seeds)) if isinstance(self.seeds, int) else list(self.seeds)
+
+
+def read_sweep(path: Path) -> SweepFile:
+    """Load and check a sweep file; one line per problem, naming the file and key."""
+    from tauframe.config.model import format_errors, read_yaml, safe_load
+
+    data = read_yaml(path)
+    try:
+        return SweepFile.model_validate(data)
+    except ValidationError as exc:
+        lines = safe_load(path.read_text(), str(path))[1]
+        raise ConfigError(format_errors(str(path), data, exc, SweepFile, lines)) from None
+
+
+def is_sweep_file(path: Path) -> bool:
+    """Whether a YAML file is a sweep (it has ``base:``), not a pipeline config."""
+    from tauframe.config.model import read_yaml
+
+    try:
+        return "base" in read_yaml(path)
+    except ConfigError:
+        return False
+
+
+def _yaml(value: Any) -> str:
+    """A value as the YAML text of a ``--set``."""
+    text = yaml.safe_dump(value, default_flow_style=True, width=2**31 - 1).strip()
+    return text.removesuffix("\n...").strip()
+
+
+def _label(assignments: dict[str, Any]) -> str:
+    return ",".join(f"{k}={_yaml(v)}" for k, v in assignments.items())
+
+
+def slug(text: str) -> str:
+    """A directory name for a variant: readable where possible, unique by its hash."""
+    import hashlib
+
+    s = re.sub(r"[^A-Za-z0-9._=,+-]+", "_", text).strip("_.") or "base"
+    if len(s) > 80 or s != text:
+        s = f"{s[:72]}-{hashlib.sha1(text.encode()).hexdigest()[:6]}"
+    return s
+
+
+def variants(spec: SweepFile) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
+    """(label, overrides, swept params) of every variant, in file order."""
+    named = list((spec.variants or {"": {}}).items())
+    grid = [
+        dict(zip(spec.grid, combo, strict=True)) for combo in itertools.product(*spec.grid.values())
+    ]
+    n = len(next(iter(spec.zip.values()))) if spec.zip else 1
+    zipped = [{k: v[i] for k, v in spec.zip.items()} for i in range(n)] if spec.zip else [{}]
+    out = []
+    for (name, over), g, z in itertools.product(named, grid, zipped):
+        swept = {**g, **z}
+        label = ",".join(p for p in (name, _label(swept)) if p) or "base"
+        out.append((label, {**over, **swept}, swept))
+    return out
+
+
+def expand(
+    spec: SweepFile, path: Path, registry: Any, extra_sets: Sequence[str] = ()
+) -> list[RunSpec]:
+    """Every run of the sweep, each config resolved and validated (with the pipeline's
+    cross-section checks); all problems of all runs are raised together."""
+    from tauframe.config.model import (
+        apply_overrides,
+        dump,
+        load,
+        read_yaml,
+        section_defaults,
+        validate,
+    )
+    from tauframe.core.pipeline import Pipeline
+
+    base = (path.parent / spec.base) if not Path(spec.base).is_absolute() else Path(spec.base)
+    if not base.is_file():
+        raise ConfigError([f"{path}: base: no such config file {str(base)!r}"])
+    raw, defaults = read_yaml(base), section_defaults(registry)
+
+    def resolve(sets: list[str]) -> Any:
+        try:  # the base is parsed once; load() again only to word a problem with lines
+            return validate(apply_overrides(raw, sets, str(base), defaults), registry, str(base))
+        except ConfigError:
+            return load(base, registry, sets)
+
+    common = [f"{k}={_yaml(v)}" for k, v in spec.set.items()] + list(extra_sets)
+    worlds: list[tuple[str | None, dict[str, Any]]] = [(None, {})]
+    if spec.worlds:
+        worlds = list(spec.worlds.items())
+    problems: dict[str, None] = {}
+    runs: list[RunSpec] = []
+    checked: set[str] = set()
+    names: set[str] = set()
+    for (world, wover), (label, over, swept) in itertools.product(worlds, variants(spec)):
+        where = f"{path}: variant {label!r}" + (f", world {world!r}" if world else "")
+        sets = common + [f"{k}={_yaml(v)}" for k, v in {**wover, **over}.items()]
+        folder = slug(label) + (f"/{slug(world)}" if world else "")
+        if folder in names:
+            folder = f"{folder}-{len(names)}"
+        names.add(folder)
+        keys = spec.seed_keys
+        for seed in spec.seed_list:
+            try:
+                keys = keys or _seed_keys(resolve(sets))
+                config = resolve([*sets, *(f"{k}={seed}" for k in keys)])
+                text = dump(config)
+                if text not in checked:
+                    Pipeline.check_only(config, registry, str(base))
+                    checked.add(text)
+            except ConfigError as exc:
+                problems.update(dict.fromkeys(f"{where}: {p}" for p in exc.problems))
+                break
+            source = f"{path} [{label}{f' @ {world}' if world else ''}, seed {seed}]"
+            runs.append(
+                RunSpec(f"{folder}/seed{seed:03d}", label, world, seed, swept, text, source)
+            )
+    if problems:
+        raise ConfigError(list(problems))
+    return runs
+
+
+def _seed_keys(config: Any) -> list[str]:
+    fields = getattr(type(getattr(config, "platform", None)), "model_fields", {})
+    return ["seed", "platform.seed"] if "seed" in fields else ["seed"]
+
+
+# --- the command ------------------------------------------------------------------------
+
+
+def add_parser(subparsers: Any) -> None:
+    from tauframe.cli import add_set_option
+
+    sp = subparsers.add_parser(
+        "sweep", help="run a config over variants, worlds and seeds, in parallel, resumably"
+    )
+    sp.add_argument("sweep", help="sweep YAML file (base config, grid/zip/variants, seeds)")
+    sp.add_argument("--out", help="sweep directory (default runs/sweeps/<sweep name>)")
+    sp.add_argument("--workers", type=int, metavar="N", help="parallel runs (default: cores)")
+    sp.add_argument("--executor", choices=("local", "ray"), default="local")
+    sp.add_argument(
+        "--address", help="ray: cluster address (default $RAY_ADDRESS, else a local instance)"
+    )
+    add_set_option(sp, "platform.max_time_s=20")  # every run, before the variants' own
+    sp.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
+    sp.add_argument("--quiet", action="store_true", help="no progress, no table")
+    sp.set_defaults(handler=cmd_sweep)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from tauframe.analysis.report import print_table, write_results
+    from tauframe.cli.commands import load_registry
+
+    path = Path(args.sweep)
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers: must be >= 1 (got {args.workers})")
+    started = time.perf_counter()
+    spec = read_sweep(path)
+    runs = expand(spec, path, load_registry(), args.sets)
+    out = Path(args.out) if args.out else Path("runs") / "sweeps" / path.stem
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: exists and is not a directory")
+    todo = [r for r in runs if not finished(out / "runs" / r.name, r.config_yaml)]
+    workers = min(args.workers or os.cpu_count() or 1, max(len(todo), 1))
+    if not args.quiet:
+        print(
+            f"{path}: {len(runs)} runs validated in {time.perf_counter() - started:.1f} s;"
+            f" {len(runs) - len(todo)} done, {len(todo)} to run"
+            + (f" ({args.executor}, {workers} workers)" if todo and not args.dry_run else ""),
+            file=sys.stderr,
+        )
+    if args.dry_run:
+        for r in runs:
+            print(f"{'todo' if r in todo else 'done'}  {r.name}  {r.variant}")
+        return 0
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "sweep.yaml").write_text(path.read_text())
+    write_manifest(out, path, spec, runs, args.sets)
+    statuses: dict[str, str] = {}
+    try:
+        if todo:
+            _execute(args, todo, out, workers, statuses)
+    finally:
+        rows = write_results(out)
+    if not args.quiet:
+        print_table(rows, spec.metrics, title=f"sweep {out}")
+        print(f"results: {out / 'results.csv'}, {out / 'results.md'}", file=sys.stderr)
+    if "interrupted" in statuses.values():
+        raise KeyboardInterrupt
+    failed = sum(s == "failed" for s in statuses.values())
+    if failed:
+        print(f"tauframe: {failed} of {len(todo)} runs failed (results.csv)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _execute(
+    args: argparse.Namespace, todo: list[RunSpec], out: Path, workers: int, statuses: dict[str, str]
+) -> None:
+    """Run ``todo`` with the chosen executor, a progress bar on a terminal, a line per
+    finished run elsewhere (a log), and each failure's error as it happens."""
+    from contextlib import ExitStack
+
+    from tauframe.experiments.executors import run_local, run_ray
+
+    with ExitStack() as stack:
+        advance: Callable[[], None] | None = None
+        if not args.quiet and sys.stderr.isatty():
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+            from tauframe.cli.commands import _console
+
+            bar = stack.enter_context(
+                Progress(
+                    BarColumn(),
+                    MofNCompleteColumn(),
+                    TimeElapsedColumn(),
+                    console=_console(stderr=True),
+                )
+            )
+            task = bar.add_task("runs", total=len(todo))
+            advance = functools.partial(bar.advance, task)
+
+        def done(run: RunSpec, result: dict[str, Any]) -> None:
+            statuses[run.name] = result["status"]
+            if result["status"] == "failed":
+                print(f"failed: {run.name}: {result['error']}", file=sys.stderr)
+            if advance is not None:
+                advance()
+            elif not args.quiet:
+                n, wall = len(statuses), result.get("wall_s")
+                print(
+                    f"[{n}/{len(todo)}] {run.name}: {result['status']} ({wall} s)", file=sys.stderr
+                )
+
+        if args.executor == "ray":
+            run_ray(todo, out, args.workers, args.address, done)
+        else:
+            run_local(todo, out, workers, done)
+
+
+def write_manifest(
+    out: Path, path: Path, spec: SweepFile, runs: list[RunSpec], sets: Sequence[str]
+) -> None:
+    """sweep.json: which runs make up the sweep (a folder may hold stale runs of an
+    older version of the file), what each varies, and the results.md metrics."""
+    manifest = {
+        "sweep": str(path),
+        "description": spec.description,
+        "base": spec.base,
+        "sets": list(sets),
+        "metrics": spec.metrics,
+        "worlds": list(spec.worlds or []),
+        "runs": [
+            {
+                "name": r.name,
+                "variant": r.variant,
+                "world": r.world,
+                "seed": r.seed,
+                "params": r.params,
+            }
+            for r in runs
+        ],
+    }
+    (out / "sweep.json").write_text(json.dumps(manifest, indent=2, default=str) + "\n")

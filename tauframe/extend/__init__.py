@@ -1,0 +1,1 @@
+"""Plugin machinery: the pluggy hookspecs, the plugin manager and the stage registry."""

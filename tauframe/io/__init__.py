@@ -1,0 +1,1 @@
+"""What a run writes and reads: run directories, ROS 2 bags, videos, recording files."""

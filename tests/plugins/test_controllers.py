@@ -1,0 +1,263 @@
+"""Steering laws: signs from corridor geometry, config forms, missing readings, state.
+
+Readings come from :func:`tauframe.analysis.theory.wall_tau` for a robot at a known offset and
+heading in a corridor, seen through the paper's five ROIs of a 640 px, 70 degree
+camera, so "left of centre turns right" is checked against geometry, not against
+numbers typed to make it pass.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+import yaml
+from pydantic import ValidationError
+from tauframe.plugins.controllers.single_wall import SingleWall, SingleWallConfig
+from tauframe.plugins.controllers.tau_balancing import TauBalancing, TauBalancingConfig
+from tauframe.plugins.controllers.turn import (
+    TauDifference,
+    TauDifferenceConfig,
+    Turn,
+    TurnConfig,
+)
+from tauframe.plugins.rois.paper5 import Paper5, Paper5Config
+
+from tauframe.analysis import theory
+from tauframe.config.model import dump, validate
+from tauframe.core.types import CameraModel, ControlState, RoiReading
+from tauframe.extend.registry import Registry
+
+CAM = CameraModel.from_hfov(640, 480, math.radians(70.0))
+ANGLES = {
+    r.name: theory.viewing_angle((r.x0 + r.x1) / 2, CAM)
+    for r in Paper5(Paper5Config()).regions(640, 480)
+}
+R, V = 1.0, 0.5
+ACT = ControlState(t=0.0, phase="act", extras={"selected_at": 0.0})
+
+
+def corridor(y: float, theta: float = 0.0, half_width: float = R) -> dict[str, RoiReading]:
+    """Readings of a robot at offset y (+ left) and heading theta (+ left)."""
+    out = {}
+    for name, a in ANGLES.items():
+        tau = theory.wall_tau(a, y, theta, half_width, V)
+        ok = math.isfinite(tau)
+        out[name] = RoiReading(name, tau if ok else None, 50 if ok else 0)
+    return out
+
+
+def reading(value: float | None, name: str = "x") -> RoiReading:
+    return RoiReading(name, value, 0 if value is None else 40)
+
+
+# --- tau balancing -------------------------------------------------------------------------
+
+
+def test_tau_balancing_left_of_centre_turns_right() -> None:
+    law = TauBalancing(TauBalancingConfig())
+    assert law.command(corridor(0.3), ACT).u < 0
+    assert law.command(corridor(-0.3), ACT).u > 0
+    assert law.command(corridor(0.0), ACT).u == pytest.approx(0.0, abs=1e-12)
+
+
+def test_tau_balancing_heading_towards_left_wall_turns_right() -> None:
+    law = TauBalancing(TauBalancingConfig())
+    assert law.command(corridor(0.0, 0.1), ACT).u < 0
+    assert law.command(corridor(0.0, -0.1), ACT).u > 0
+
+
+def test_tau_balancing_shorthand_is_the_paper_law() -> None:
+    readings = corridor(0.2, 0.05)
+    tau = {n: r.value for n, r in readings.items()}
+    expected = 0.2 * (tau["fl"] - tau["fr"]) + 0.1 * (tau["l"] - tau["r"])  # type: ignore[operator]
+    cmd = TauBalancing(TauBalancingConfig(kf=0.2, km=0.1, max_u=100.0)).command(readings, ACT)
+    assert cmd.u == pytest.approx(expected)
+    assert (cmd.v, cmd.law, cmd.phase) == (0.5, "tau_balancing", "act")
+
+
+def test_tau_balancing_two_roi_layout_with_pairs() -> None:
+    cfg = TauBalancingConfig(pairs=[{"left": "L", "right": "R", "k": 0.5}])  # type: ignore[list-item]
+    law = TauBalancing(cfg)
+    assert law.rois() == {"L", "R"}
+    cmd = law.command({"L": reading(2.0, "L"), "R": reading(3.0, "R")}, ACT)
+    assert cmd.u == pytest.approx(-0.5)
+
+
+def test_tau_balancing_zero_gain_drops_the_pair_and_its_rois() -> None:
+    law = TauBalancing(TauBalancingConfig(far=("a", "b"), km=0.0))
+    assert law.rois() == {"a", "b"}
+
+
+def test_tau_balancing_rejects_pairs_mixed_with_shorthand() -> None:
+    with pytest.raises(ValidationError, match="give either pairs or kf, not both"):
+        TauBalancingConfig(pairs=[{"left": "a", "right": "b", "k": 1.0}], kf=0.3)  # type: ignore[list-item]
+
+
+def test_tau_balancing_rejects_a_law_without_pairs() -> None:
+    with pytest.raises(ValidationError, match="no ROI pair with a nonzero gain"):
+        TauBalancingConfig(kf=0.0, km=0.0)
+
+
+def test_tau_balancing_skips_pairs_with_missing_or_nonfinite_readings() -> None:
+    law = TauBalancing(TauBalancingConfig(kf=0.2, km=0.1, max_u=10.0))
+    readings = {
+        "fl": reading(None, "fl"),
+        "fr": reading(1.0, "fr"),
+        "l": reading(5.0, "l"),
+        "r": reading(3.0, "r"),
+    }
+    assert law.command(readings, ACT).u == pytest.approx(0.1 * 2.0)
+    readings["l"] = reading(math.nan, "l")
+    assert law.command(readings, ACT).u == 0.0
+    readings["l"] = reading(math.inf, "l")
+    assert law.command(readings, ACT).u == 0.0
+
+
+def test_tau_balancing_saturates_at_max_u() -> None:
+    law = TauBalancing(TauBalancingConfig(max_u=0.4))
+    readings = {n: reading(v, n) for n, v in {"fl": 50.0, "fr": 1.0, "l": 1, "r": 1}.items()}
+    assert law.command(readings, ACT).u == 0.4
+    readings = {n: reading(v, n) for n, v in {"fl": 1.0, "fr": 50.0, "l": 1, "r": 1}.items()}
+    assert law.command(readings, ACT).u == -0.4
+
+
+def test_tau_balancing_config_round_trips_through_dump(registry: Registry) -> None:
+    for controller in (
+        {"type": "tau_balancing", "kf": 0.3},
+        {"type": "tau_balancing", "pairs": [{"left": "fl", "right": "fr", "k": 0.2}]},
+    ):
+        data = {"platform": {"type": "synthetic"}, "controllers": {"b": controller}}
+        config: Any = validate(data, registry, "t.yaml")
+        again: Any = validate(yaml.safe_load(dump(config)), registry, "t.yaml")
+        assert again.controllers["b"] == config.controllers["b"]
+
+
+# --- single wall -----------------------------------------------------------------------------
+
+
+def wall_only(y: float, side: str, theta: float = 0.0) -> dict[str, RoiReading]:
+    """Only one wall: the other side's ROIs see nothing."""
+    out = corridor(y, theta)
+    gone = ("fr", "r") if side == "left" else ("fl", "l")
+    return {n: (reading(None, n) if n in gone else r) for n, r in out.items()}
+
+
+@pytest.mark.parametrize("side,roi", [("left", "fl"), ("right", "fr")])
+def test_single_wall_too_close_turns_away(side: str, roi: str) -> None:
+    c = 1.5
+    law = SingleWall(SingleWallConfig(roi=roi, side=side, k=1.0, c=c, v=V, max_u=5.0))
+    y_rest = theory.single_wall_rest(c, ANGLES[roi], R, V, side)
+    towards = 1.0 if side == "left" else -1.0
+    near = law.command(wall_only(y_rest + 0.1 * towards, side), ACT).u
+    far = law.command(wall_only(y_rest - 0.1 * towards, side), ACT).u
+    rest = law.command(wall_only(y_rest, side), ACT).u
+    assert near * towards < 0  # too close: turn away from the wall
+    assert far * towards > 0
+    assert rest == pytest.approx(0.0, abs=1e-9)
+
+
+def test_single_wall_law_value() -> None:
+    law = SingleWall(SingleWallConfig(roi="r", side="right", k=2.0, c=1.0, max_u=10.0))
+    assert law.command({"r": reading(1.25, "r")}, ACT).u == pytest.approx(-0.5)
+    assert law.rois() == {"r"}
+
+
+def test_single_wall_auto_c_from_first_act_reading_not_sense() -> None:
+    law = SingleWall(SingleWallConfig(roi="fl", side="left", c="auto", k=1.0))
+    sense = ControlState(t=0.0, phase="sense", extras={"selected_at": 0.0})
+    assert law.command({"fl": reading(3.0, "fl")}, sense).u == 0.0
+    assert law.c is None  # a dry run does not take the set point
+    assert law.command({"fl": reading(2.0, "fl")}, ACT).u == 0.0
+    assert law.c == 2.0
+    assert law.command({"fl": reading(1.5, "fl")}, ACT).u == pytest.approx(-0.5)
+    # switched back in later: a fresh set point
+    again = ControlState(t=5.0, phase="act", extras={"selected_at": 5.0})
+    assert law.command({"fl": reading(1.5, "fl")}, again).u == 0.0
+    assert law.c == 1.5
+
+
+def test_single_wall_missing_reading_goes_straight() -> None:
+    law = SingleWall(SingleWallConfig(roi="fl", side="left", c=1.0))
+    cmd = law.command({"fl": reading(None, "fl")}, ACT)
+    assert (cmd.u, cmd.v) == (0.0, 0.5)
+
+
+def test_single_wall_rejects_nonpositive_c() -> None:
+    with pytest.raises(ValidationError, match="c must be a tau > 0 s or 'auto'"):
+        SingleWallConfig(c=-1.0)
+
+
+# --- turn --------------------------------------------------------------------------------------
+
+
+def test_turn_turns_towards_the_open_side_at_reduced_speed() -> None:
+    law = Turn(TurnConfig())
+    # an L corner opening to the left: no features left, the right wall close
+    readings = {
+        "fl": reading(None, "fl"),
+        "l": reading(None, "l"),
+        "r": reading(2.0, "r"),
+        "fr": reading(1.0, "fr"),
+    }
+    cmd = law.command(readings, ACT)
+    assert cmd.u == 1.0  # saturated, to the left
+    assert cmd.v == 0.25 < TauBalancingConfig().v
+    mirrored = {"fl": readings["fr"], "l": readings["r"], "r": readings["l"], "fr": readings["fl"]}
+    assert law.command(mirrored, ACT).u == -1.0
+
+
+def test_turn_balanced_view_still_turns_to_the_larger_side() -> None:
+    law = Turn(TurnConfig(min_u=0.3))
+    readings = {
+        "fl": reading(1.02, "fl"),
+        "fr": reading(1.0, "fr"),
+        "l": reading(2.0, "l"),
+        "r": reading(2.0, "r"),
+    }
+    assert law.command(readings, ACT).u == pytest.approx(0.3)
+    tie = {**readings, "fl": reading(1.0, "fl")}
+    assert law.command(tie, ACT).u == pytest.approx(0.3)
+    assert Turn(TurnConfig(prefer="right")).command(tie, ACT).u == pytest.approx(-0.3)
+
+
+def test_turn_with_no_readings_goes_straight() -> None:
+    cmd = Turn(TurnConfig()).command({n: reading(None, n) for n in ANGLES}, ACT)
+    assert cmd.u == 0.0
+
+
+# --- tau difference (experimental) ---------------------------------------------------------------
+
+
+def test_tau_difference_heading_towards_left_wall_turns_right() -> None:
+    law = TauDifference(TauDifferenceConfig(left="fl", right="fr", k=1.0, v=V))
+    theta, t1 = 0.1, 0.65
+    before = corridor(0.0, theta)
+    y1 = V * t1 * math.sin(theta)  # drove straight towards the left wall
+    after = corridor(y1, theta)
+    assert law.command(before, ACT).u == 0.0  # nothing to difference yet
+    cmd = law.command(after, ControlState(t=t1, phase="act", extras={"selected_at": 0.0}))
+    slope_l = (after["fl"].value - before["fl"].value) / (t1 * V)  # type: ignore[operator]
+    slope_r = (after["fr"].value - before["fr"].value) / (t1 * V)  # type: ignore[operator]
+    assert slope_l < 0 < slope_r
+    assert cmd.u == pytest.approx(max(-1.0, slope_l - slope_r))
+    assert cmd.u < 0
+
+
+def test_tau_difference_ignores_sense_calls_and_close_samples() -> None:
+    law = TauDifference(TauDifferenceConfig(min_dt=0.2, max_u=50.0))
+    a = {"fl": reading(2.0, "fl"), "fr": reading(2.0, "fr")}
+    b = {"fl": reading(1.0, "fl"), "fr": reading(3.0, "fr")}
+    law.command(a, ACT)
+    assert law.command(b, ControlState(t=0.1, phase="act", extras={"selected_at": 0.0})).u == 0.0
+    sense = ControlState(t=0.3, phase="sense", extras={"selected_at": 0.0})
+    assert law.command(b, sense).u == 0.0
+    cmd = law.command(b, ControlState(t=0.5, phase="act", extras={"selected_at": 0.0}))
+    assert cmd.u == pytest.approx((-1.0 - 1.0) / (0.5 * 0.5))
+
+
+def test_controllers_are_registered(registry: Registry) -> None:
+    names = registry.names("controller")
+    for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
+        assert name in names
