@@ -12,11 +12,19 @@ import argparse
 import cProfile
 import pstats
 import sys
+from pathlib import Path
 
 import cv2
 
-from tauframe.cli.commands import load_registry
-from tauframe.experiments.bench import bench_config, framework_pass, parse_size, render, scene_for
+from tauframe.experiments.bench import (
+    BenchOptions,
+    bench_config,
+    framework_pass,
+    parse_size,
+    render,
+    scene_for,
+)
+from tauframe.extend.manager import load_registry
 
 
 def main(argv: list[str]) -> int:
@@ -32,7 +40,14 @@ def main(argv: list[str]) -> int:
     registry = load_registry()
     width, height = parse_size(args.size)
     scene = scene_for(width, height, args.frames)
-    config = bench_config(args, registry, scene)
+    options = BenchOptions(
+        size=args.size,
+        features=args.features,
+        frames=args.frames,
+        config=Path(args.config) if args.config else None,
+        sets=tuple(args.sets),
+    )
+    config = bench_config(options, registry, scene)
     frames = render(scene, args.frames)
     list(framework_pass(config, registry, frames))  # warm-up
     profile = cProfile.Profile()

@@ -6,7 +6,7 @@
 Render: median ms of ``getCameraImage`` (plus depth linearisation and grey
 conversion) along the corridor, for EGL with projective textures, EGL with UV
 textures and TinyRenderer. Closed loop: one episode of the config through
-Pipeline and RunLog per renderer; ``sim_fps`` is frames / wall seconds from the
+``tauframe.session.run_session`` per renderer; ``sim_fps`` is frames / wall seconds from the
 first render to the end of the last frame's processing, i.e. what a user sees.
 Timings depend on the load of the machine: run it on an otherwise idle one.
 """
@@ -26,9 +26,9 @@ from typing import Any
 def render_ms(config: str, renderer: str, texturing: str, n: int) -> dict[str, Any]:
     import numpy as np
 
-    from tauframe.cli.commands import load_registry
     from tauframe.config.model import load
     from tauframe.core.types import Command
+    from tauframe.extend.manager import load_registry
 
     sets = [f"platform.renderer={renderer}", f"platform.egl_texturing={texturing}"]
     cfg: Any = load(config, load_registry(), sets)
@@ -52,17 +52,15 @@ def render_ms(config: str, renderer: str, texturing: str, n: int) -> dict[str, A
 
 
 def closed_loop(config: str, renderer: str) -> dict[str, Any]:
-    from tauframe.cli.commands import load_registry
     from tauframe.config.model import dump, load
     from tauframe.core.pipeline import Pipeline
-    from tauframe.io.runlog import RunLog
+    from tauframe.extend.manager import load_registry
+    from tauframe.session import run_session
 
     registry = load_registry()
     cfg: Any = load(config, registry, [f"platform.renderer={renderer}"])
     pipeline = Pipeline(cfg, registry, config)
-    log = RunLog(Path(tempfile.mkdtemp(prefix="simfps")), dump(cfg), cfg.rois, cfg.run.flush_s)
-    pipeline.run(log)
-    s = log.close(dict(pipeline.platform.facts()), dict(pipeline.platform.metrics()), cfg.seed)
+    s = run_session(pipeline, Path(tempfile.mkdtemp(prefix="simfps")), dump(cfg))
     keys = ("renderer", "frames", "sim_fps", "render_ms_median", "perception_ms_median", "success")
     return {k: s.get(k) for k in keys}
 

@@ -5,7 +5,7 @@
         --set platform.renderer=tiny --json out.json
 
 Each seed sets both the pipeline's ``seed`` and ``platform.seed`` (textures and
-start jitter). Episodes run in-process through tauframe's Pipeline and RunLog, so
+start jitter). Episodes run in-process through ``tauframe.session.run_session``, so
 the figures are those of ``tauframe run``. Besides summary.json's metrics it
 reports ``tau_err_straight``: the median over frames of the per-feature median
 |tau / tau_true - 1|, counting only frames whose flow comes from straight motion
@@ -49,20 +49,19 @@ KEYS = (
 
 
 def run_seed(config: str, seed: int, sets: list[str], out: str | None) -> dict[str, Any]:
-    from tauframe.cli.commands import load_registry
     from tauframe.config.model import dump, load
     from tauframe.core.pipeline import FrameResult, Pipeline
-    from tauframe.io.runlog import RunLog, true_tau
+    from tauframe.extend.manager import load_registry
+    from tauframe.io.runlog import true_tau
+    from tauframe.session import run_session
 
     registry = load_registry()
     cfg: Any = load(config, registry, [*sets, f"seed={seed}", f"platform.seed={seed}"])
     pipeline = Pipeline(cfg, registry, config)
     folder = Path(out) / f"seed{seed:03d}" if out else Path(tempfile.mkdtemp(prefix="simseed"))
-    log = RunLog(folder, dump(cfg), cfg.rois, cfg.run.flush_s)
     straight: list[float] = []
 
-    def listener(r: FrameResult) -> None:
-        log(r)
+    def on_frame(r: FrameResult) -> None:
         truth: Any = r.frame.truth
         if truth is None or getattr(truth, "lateral_offset", None) is None:
             return
@@ -76,12 +75,9 @@ def run_seed(config: str, seed: int, sets: list[str], out: str | None) -> dict[s
             straight.append(float(np.median(np.abs(r.tau.tau[ok] / tt[ok] - 1.0))))
 
     start = time.perf_counter()
-    try:
-        pipeline.run(listener, cfg.run.max_frames)
-    finally:
-        summary = log.close(
-            dict(pipeline.platform.facts()), dict(pipeline.platform.metrics()), seed
-        )
+    summary = run_session(pipeline, folder, dump(cfg), sinks=[on_frame])
+    if summary["interrupted"]:  # the run directory is complete; stop the benchmark
+        raise KeyboardInterrupt
     summary["tau_err_straight"] = round(float(np.median(straight)), 5) if straight else None
     summary["wall_s"] = round(time.perf_counter() - start, 2)
     summary["seed"] = seed

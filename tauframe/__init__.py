@@ -26,6 +26,7 @@ _EXPORTS: dict[str, str] = {
     "RoiLayout": "tauframe.core.stages",
     "Controller": "tauframe.core.stages",
     "Platform": "tauframe.core.stages",
+    "OpenLoopPlatform": "tauframe.core.stages",
     # data flowing between stages
     "CameraModel": "tauframe.core.types",
     "Truth": "tauframe.core.types",
@@ -64,6 +65,7 @@ __all__ = [
     "Frame",
     "Image",
     "Intrinsics",
+    "OpenLoopPlatform",
     "Platform",
     "PluginError",
     "Readings",
@@ -87,6 +89,7 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
         Controller,
         Detector,
         FlowEstimator,
+        OpenLoopPlatform,
         Platform,
         RoiLayout,
         TauEstimator,

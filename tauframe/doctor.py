@@ -10,7 +10,6 @@ part every run needs is missing or a plugin fails to load.
 
 from __future__ import annotations
 
-import argparse
 import json
 import platform as _platform
 import subprocess
@@ -77,19 +76,6 @@ class Check:
     status: str  # ok, warn or error
     version: str | None = None
     note: str = ""
-
-
-def add_parser(sub: Any) -> None:
-    sp = sub.add_parser("doctor", help="show what this installation can do")
-    sp.add_argument("--json", action="store_true", help="print the report as JSON")
-    sp.add_argument(
-        "--timeout",
-        type=float,
-        default=PROBE_TIMEOUT_S,
-        metavar="S",
-        help=f"give each subprocess probe this long (default {PROBE_TIMEOUT_S:g} s)",
-    )
-    sp.set_defaults(handler=cmd_doctor)
 
 
 def _version(dist: str) -> str | None:
@@ -172,36 +158,28 @@ def _python() -> Check:
 
 
 def _plugins() -> tuple[list[dict[str, str]], str]:
-    from tauframe.cli.commands import load_registry
     from tauframe.errors import PluginError
+    from tauframe.extend import manager
+    from tauframe.io.console import stage_rows
 
     try:
-        registry = load_registry()
+        registry = manager.load_registry()
     except PluginError as exc:
         return [], str(exc)
-    rows = [
-        {
-            "kind": s.kind,
-            "name": s.name,
-            "distribution": s.distribution,
-            "version": s.version,
-            "plugin": s.plugin,
-        }
-        for s in registry
-    ]
-    return rows, ""
+    return stage_rows(registry), ""
 
 
-def cmd_doctor(args: argparse.Namespace) -> int:
-    checks, plugins = run_checks(args.timeout)
+def doctor_command(timeout_s: float = PROBE_TIMEOUT_S, as_json: bool = False) -> int:
+    """``tauframe doctor``: 1 when a part every run needs is missing, else 0."""
+    checks, plugins = run_checks(timeout_s)
     failed = any(c.status == "error" for c in checks)
-    if args.json:
+    if as_json:
         report = {"ok": not failed, "checks": [asdict(c) for c in checks], "plugins": plugins}
         print(json.dumps(report, indent=2))
         return 1 if failed else 0
     from rich.table import Table
 
-    from tauframe.cli.commands import _console
+    from tauframe.io.console import console, stages_table
 
     style = {"ok": "green", "warn": "yellow", "error": "bold red"}
     table = Table(title="tauframe doctor")
@@ -209,18 +187,13 @@ def cmd_doctor(args: argparse.Namespace) -> int:
         table.add_column(col)
     for c in checks:
         table.add_row(c.name, f"[{style[c.status]}]{c.status}[/]", c.version or "-", c.note)
-    stages = Table(title="registered stages")
-    for col in ("kind", "name", "distribution", "version", "plugin"):
-        stages.add_column(col)
-    for p in plugins:
-        stages.add_row(p["kind"], p["name"], p["distribution"], p["version"], p["plugin"])
-    console = _console()
-    console.print(table)
+    out = console()
+    out.print(table)
     if plugins:
-        console.print(stages)
+        out.print(stages_table(plugins, "registered stages"))
     warnings = sum(c.status == "warn" for c in checks)
     if failed:
-        console.print("[bold red]tauframe cannot run here: see the errors above[/]")
+        out.print("[bold red]tauframe cannot run here: see the errors above[/]")
     elif warnings:
-        console.print(f"{warnings} optional part(s) missing: tauframe runs without them")
+        out.print(f"{warnings} optional part(s) missing: tauframe runs without them")
     return 1 if failed else 0

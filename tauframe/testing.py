@@ -3,7 +3,8 @@
 ``check_stage("detector", MyDetector)`` (or ``check_detector`` etc.) builds the stage
 the way a pipeline does, from its ``Config`` defaults plus the ``type:`` tag the
 core adds, and exercises it on synthetic images with known answers: what the
-tracker, the tau field and the supervisor silently rely on. A failure is an
+tracker, the tau field and the supervisor silently rely on (a platform: a short run,
+driven as the pipeline drives it). A failure is an
 ``AssertionError`` naming the stage and the broken promise, so it reads well in
 pytest and in a plain script. tauframe's own test suite runs every registered
 stage through these checks.
@@ -12,7 +13,7 @@ stage through these checks.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import cv2
@@ -20,7 +21,7 @@ import numpy as np
 from pydantic import BaseModel, ValidationError
 
 from tauframe.config.model import tagged_config
-from tauframe.core.stages import KINDS
+from tauframe.core.stages import KINDS, class_problem
 from tauframe.core.synthetic import make_texture
 from tauframe.core.types import (
     CameraModel,
@@ -69,30 +70,13 @@ def _where(kind: str, cls: type[Any]) -> str:
 
 
 def check_class(kind: str, cls: type[Any]) -> None:
-    """The class-level contract the registry and config loader rely on."""
-    where = _where(kind, cls)
+    """The class-level contract the registry and config loader rely on (the same
+    rule the registry applies at registration: :func:`tauframe.core.stages.class_problem`)."""
     if kind not in KINDS:
         raise ValueError(f"unknown stage kind {kind!r} (kinds: {', '.join(KINDS)})")
-    name = getattr(cls, "name", None)
-    if not isinstance(name, str) or not name.isidentifier():
-        _fail(where, f"class attribute 'name' must be an identifier string, got {name!r}")
-    model = getattr(cls, "Config", None)
-    if not (isinstance(model, type) and issubclass(model, BaseModel)):
-        _fail(where, f"class attribute 'Config' must be a pydantic BaseModel class, got {model!r}")
-    assert isinstance(model, type) and issubclass(model, BaseModel)
-    if "type" in model.model_fields:
-        _fail(where, "Config must not define 'type' (tauframe adds it)")
-    if model.model_config.get("extra") != "forbid":
-        _fail(where, 'Config needs model_config extra="forbid" so a misspelt key is an error')
-    if not model.model_config.get("frozen"):
-        _fail(where, "Config needs model_config frozen=True so a run cannot change it")
-    proto = KINDS[kind]
-    methods = [m for m in proto.__dict__ if not m.startswith("_") and callable(proto.__dict__[m])]
-    if kind == "platform":
-        methods += ["__enter__", "__exit__"]
-    missing = [m for m in methods if not callable(getattr(cls, m, None))]
-    if missing:
-        _fail(where, f"missing method(s) {', '.join(missing)} of a {kind}")
+    problem = class_problem(kind, cls)
+    if problem is not None:
+        _fail(_where(kind, cls), problem)
 
 
 def default_config(kind: str, cls: type[Any]) -> BaseModel:
@@ -327,10 +311,92 @@ def check_controller(cls: type[Any], config: BaseModel | None = None) -> None:
                 _fail(where, f"command() with {label} ({phase}) gave v={cmd.v}, u={cmd.u}")
 
 
-def check_platform(cls: type[Any], config: BaseModel | None = None) -> None:
-    """Class-level checks only: opening a platform may need files, a robot or a GPU."""
-    check_class("platform", cls)
-    del config
+class _Probe(Exception):
+    """Raised inside a run to see that the platform's ``__exit__`` lets an error through."""
+
+
+def _check_frame(where: str, n: int, frame: Any, last: Frame | None) -> None:
+    """A Frame; a 2-D uint8 image of its camera's size and of the first frame's size;
+    a finite time after the last frame's."""
+    if not isinstance(frame, Frame):
+        _fail(where, f"frames() yielded {type(frame).__name__}; expected Frame")
+    image, cam = frame.image, frame.camera
+    if not (isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 2):
+        got = f"{getattr(image, 'dtype', type(image).__name__)} {np.shape(image)}"
+        _fail(where, f"frame {n}: image is {got}; expected a 2-D uint8 (grey) array")
+    size = f"{image.shape[1]}x{image.shape[0]}"
+    if image.shape != (cam.height, cam.width):
+        _fail(where, f"frame {n}: image is {size} but its camera says {cam.width}x{cam.height}")
+    if last is not None and image.shape != last.image.shape:
+        _fail(where, f"frame {n}: size {size} differs from the first frame's")
+    if not math.isfinite(frame.t) or (last is not None and frame.t <= last.t):
+        before = last.t if last is not None else None
+        _fail(where, f"frame {n}: time {frame.t} does not follow the last one's {before}")
+
+
+_END = object()
+
+
+def _check_frames(where: str, platform: Any, frames: int) -> None:
+    """Up to ``frames`` frames, each followed by ``apply``, as the pipeline does."""
+    iterator = iter(_call(where, "frames()", platform.frames))
+    last: Frame | None = None
+    try:
+        for n in range(frames):
+            frame = _call(where, f"frames() at frame {n}", next, iterator, _END)
+            if frame is _END:
+                break
+            _check_frame(where, n, frame, last)
+            _call(where, "apply(Command(0.0, 0.0))", platform.apply, Command(0.0, 0.0))
+            last = frame
+    finally:
+        close = getattr(iterator, "close", None)
+        if callable(close):
+            close()
+    if last is None:
+        _fail(where, "frames() yielded no frame")
+
+
+def check_platform(cls: type[Any], config: BaseModel | None = None, frames: int = 3) -> None:
+    """A short run, driven the way the pipeline drives a platform, then a failing one.
+
+    The run: ``with platform:`` (``__enter__`` must give an object with ``frames``
+    and ``apply``), ``frames`` frames, each followed by ``apply(Command(0.0, 0.0))``
+    (a stop: safe on any robot), then ``__exit__``; ``facts()`` and ``metrics()``
+    must then be mappings with string keys. Every frame must be a :class:`Frame`
+    whose image is a 2-D uint8 array of its camera's size, one size for all frames,
+    at finite, strictly increasing times. The failing run, on a fresh instance,
+    raises inside the ``with`` after one frame: ``__exit__`` still runs and must let
+    that error through (not raise another, not return True).
+
+    It opens the platform, built from ``config`` or, as in every check, from the
+    Config defaults (and ``example_config``): give a config that opens cheaply (a
+    tiny recording, a short episode). A platform that needs a robot or hardware to
+    open can be checked with :func:`check_class` alone.
+    """
+    where = _where("platform", cls)
+    platform = build("platform", cls, config)
+    with platform as entered:
+        if not all(callable(getattr(entered, m, None)) for m in ("frames", "apply")):
+            _fail(where, f"__enter__() returned {entered!r}; expected the platform")
+        _check_frames(where, entered, frames)
+    for method in ("facts", "metrics"):
+        got = _call(where, f"{method}()", getattr(platform, method))
+        if not (isinstance(got, Mapping) and all(isinstance(k, str) for k in got)):
+            _fail(where, f"{method}() returned {got!r}; expected a mapping with str keys")
+    second = build("platform", cls, config)
+    try:
+        with second as entered:
+            _check_frames(where, entered, 1)
+            raise _Probe
+    except _Probe:
+        pass
+    except AssertionError:
+        raise
+    except Exception as exc:
+        _fail(where, f"__exit__ raised {type(exc).__name__} after a failed run: {exc}")
+    else:
+        _fail(where, "__exit__ swallowed an error raised in the run; it must return None")
 
 
 _CHECKS: dict[str, Callable[[type[Any], BaseModel | None], None]] = {

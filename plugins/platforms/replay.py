@@ -22,7 +22,6 @@ import math
 import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
-from types import TracebackType
 from typing import Any, ClassVar, Literal
 
 import cv2
@@ -31,7 +30,17 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from tauframe.config.settings import Intrinsics
 from tauframe.core.geometry import rotation_vector
-from tauframe.core.types import CameraModel, Command, FloatArray, Frame, Image, Truth
+from tauframe.core.stages import OpenLoopPlatform
+from tauframe.core.types import (
+    CameraModel,
+    Command,
+    FloatArray,
+    Frame,
+    Image,
+    Truth,
+    camera_for,
+    size_change,
+)
 from tauframe.errors import DataError
 from tauframe.extend.hookspecs import Register, hookimpl
 from tauframe.io.datafiles import (
@@ -73,7 +82,7 @@ log = logging.getLogger(__name__)
 MAX_VIDEO_FAILURES = 30
 
 
-class ReplayPlatform:
+class ReplayPlatform(OpenLoopPlatform):
     name: ClassVar[str] = "replay"
     Config: ClassVar[type[BaseModel]] = ReplayConfig
 
@@ -89,7 +98,7 @@ class ReplayPlatform:
         self._files: list[Path] = []
         self._poses: FloatArray | None = None
         self._times: FloatArray | None = None
-        self._K: CameraModel | None = None
+        self._K: Intrinsics | None = None  # from calib.txt
         self.total_frames: int | None = None
         if self.source == "video":
             if not self.path.is_file():
@@ -150,7 +159,10 @@ class ReplayPlatform:
                         f"{calib}: expected a 3x4 projection matrix (12 numbers) per line"
                     )
                 P0 = P[0, :12].reshape(3, 4)
-                self._K = CameraModel(P0[0, 0], P0[1, 1], P0[0, 2], P0[1, 2], 0, 0)
+                fx, fy, cx, cy = (float(v) for v in (P0[0, 0], P0[1, 1], P0[0, 2], P0[1, 2]))
+                if not (fx > 0 and fy > 0):
+                    raise DataError(f"{calib}: focal lengths (P[0,0], P[1,1]) must be > 0")
+                self._K = Intrinsics(fx=fx, fy=fy, cx=cx, cy=cy)
 
     def _check_count(self, file: Path, n: int) -> None:
         if n != len(self._files):
@@ -161,24 +173,9 @@ class ReplayPlatform:
         return list(range(self.config.start, min(stop, len(self._files)), self.config.stride))
 
     def _camera(self, width: int, height: int) -> CameraModel:
-        c = self.config.camera
-        if c is not None:
-            return CameraModel(c.fx, c.fy, c.cx, c.cy, width, height)
-        if self._K is not None:
-            k = self._K
-            return CameraModel(k.fx, k.fy, k.cx, k.cy, width, height)
-        return CameraModel.from_hfov(width, height, math.radians(self.config.hfov_deg))
-
-    def __enter__(self) -> ReplayPlatform:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        return None
+        """The configured intrinsics, else a KITTI folder's calib.txt, else hfov_deg."""
+        intrinsics = self.config.camera or self._K
+        return camera_for(intrinsics, self.config.hfov_deg, width, height)
 
     def frames(self) -> Iterator[Frame]:
         if self.source == "video":
@@ -213,13 +210,10 @@ class ReplayPlatform:
         log.warning("%s; skipped (on_bad_frame: skip)", problem)
 
     def _fits(self, camera: CameraModel | None, image: Image, i: int, src: Path) -> bool:
-        h, w = image.shape[:2]
-        if camera is None or (w, h) == (camera.width, camera.height):
+        problem = size_change(camera, image.shape[1], image.shape[0])
+        if problem is None:
             return True
-        self._bad(
-            f"{src}: frame {i}: size {w}x{h} differs from the first frame's"
-            f" {camera.width}x{camera.height}"
-        )
+        self._bad(f"{src}: frame {i}: {problem}")
         return False
 
     def _in_order(self, previous: tuple[int, float] | None, t: float, i: int, src: Path) -> bool:
@@ -345,8 +339,7 @@ class ReplayPlatform:
 
     def facts(self) -> Mapping[str, Any]:
         return {
-            "type": self.name,
-            "open_loop": True,
+            **super().facts(),
             "source": self.source,
             "path": str(self.path),
             "frames_available": len(self._files) if self._files else None,

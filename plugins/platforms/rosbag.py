@@ -9,17 +9,16 @@ bag is opened, so this module loads without the ``ros`` extra.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from types import TracebackType
 from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from tauframe.config.settings import Intrinsics
-from tauframe.core.types import CameraModel, Command, Frame, Truth
+from tauframe.core.stages import OpenLoopPlatform
+from tauframe.core.types import CameraModel, Command, Frame, Truth, camera_for, size_change
 from tauframe.errors import DataError, UserError
 from tauframe.extend.hookspecs import Register, hookimpl
 from tauframe.ros.convert import (
@@ -65,7 +64,7 @@ def _topics_line(connections: list[Any]) -> str:
     return ", ".join(f"{t} [{m}]" for t, m in sorted(seen.items())) or "none"
 
 
-class RosbagPlatform:
+class RosbagPlatform(OpenLoopPlatform):
     name: ClassVar[str] = "rosbag"
     Config: ClassVar[type[BaseModel]] = RosbagConfig
 
@@ -162,17 +161,6 @@ class RosbagPlatform:
                 f" expected {' or '.join(sorted(types))}"
             )
 
-    def __enter__(self) -> RosbagPlatform:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        return None
-
     def frames(self) -> Iterator[Frame]:
         c = self.config
         wanted = {self.image_topic, c.odometry_topic, c.imu_topic, c.camera_info_topic} - {None}
@@ -210,7 +198,11 @@ class RosbagPlatform:
                     t = stamp_to_s(msg.header.stamp.sec, msg.header.stamp.nanosec)
                 else:
                     t = log_ns * 1e-9
-                camera = self._camera(camera, intrinsics, image.shape[1], image.shape[0], k)
+                h, w = image.shape[:2]
+                problem = size_change(camera, w, h)
+                if problem is not None:
+                    raise DataError(f"{self.path}: {self.image_topic}: frame {k}: {problem}")
+                camera = camera or camera_for(intrinsics, c.hfov_deg, w, h)
                 w = omega.take() if self.omega_source != "none" else None
                 truth = None if odom is None else Truth(odom.x, odom.y, odom.yaw, odom.v)
                 yield Frame(n, t, image, camera, None if w is None else self.R_cam_base @ w, truth)
@@ -218,27 +210,12 @@ class RosbagPlatform:
                 if k >= self._indices[-1]:
                     return
 
-    def _camera(
-        self, camera: CameraModel | None, k: Intrinsics | None, w: int, h: int, index: int
-    ) -> CameraModel:
-        if camera is not None:
-            if (w, h) != (camera.width, camera.height):
-                raise DataError(
-                    f"{self.path}: {self.image_topic}: frame {index}: size {w}x{h} differs"
-                    f" from the first frame's {camera.width}x{camera.height}"
-                )
-            return camera
-        if k is not None:
-            return CameraModel(k.fx, k.fy, k.cx, k.cy, w, h)
-        return CameraModel.from_hfov(w, h, math.radians(self.config.hfov_deg))
-
     def apply(self, command: Command) -> None:
         self.commands += 1
 
     def facts(self) -> Mapping[str, Any]:
         return {
-            "type": self.name,
-            "open_loop": True,
+            **super().facts(),
             "path": str(self.path),
             "image_topic": self.image_topic,
             "compressed": self.compressed,

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping
-from types import TracebackType
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from tauframe.core.stages import OpenLoopPlatform
 from tauframe.core.synthetic import PlaneScene
 from tauframe.core.types import Command, Frame
 from tauframe.extend.hookspecs import Register, hookimpl
@@ -35,7 +35,7 @@ class SyntheticConfig(BaseModel):
     seed: int = Field(0, ge=0)
 
 
-class SyntheticPlatform:
+class SyntheticPlatform(OpenLoopPlatform):
     name: ClassVar[str] = "synthetic"
     Config: ClassVar[type[BaseModel]] = SyntheticConfig
 
@@ -66,17 +66,6 @@ class SyntheticPlatform:
         self.commands = 0
         self.total_frames: int | None = c.frames
 
-    def __enter__(self) -> SyntheticPlatform:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        return None
-
     def frames(self) -> Iterator[Frame]:
         return self.scene.frames(self.config.frames)
 
@@ -86,8 +75,7 @@ class SyntheticPlatform:
     def facts(self) -> Mapping[str, Any]:
         c = self.config
         return {
-            "type": self.name,
-            "open_loop": True,
+            **super().facts(),
             "size": [c.width, c.height],
             "fps": c.fps,
             "scene": "textured plane",

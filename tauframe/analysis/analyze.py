@@ -11,17 +11,17 @@ included); the closed forms are printed next to it as a check where they apply.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from tauframe.analysis import theory
-from tauframe.cli import add_set_option
 from tauframe.core.types import CameraModel, ControlState, Roi, RoiReading
 from tauframe.errors import UserError
 
@@ -30,31 +30,14 @@ DEFAULT_WIDTH = 640
 DEFAULT_HALF_WIDTH = 1.0
 
 
-def add_parser(subparsers: Any) -> None:
-    sp = subparsers.add_parser(
-        "analyze",
-        help="rest point, eigenvalues and damping of each controller in a corridor",
-        description="Linearise each controller of CONFIG in a straight corridor model"
-        " (docs/control.md) and report its rest point, eigenvalues and damping.",
-    )
-    sp.add_argument("config", help="pipeline YAML file")
-    add_set_option(sp, "controllers.balance.kf=0.3")
-    sp.add_argument(
-        "--half-width",
-        type=float,
-        metavar="R",
-        help="corridor half-width in m (default: the platform world's, else 1.0)",
-    )
-    sp.add_argument("--hfov-deg", type=float, help="horizontal field of view (default 60)")
-    sp.add_argument("--width", type=int, help="image width in px (default 640)")
-    sp.add_argument(
-        "--columns",
-        type=int,
-        default=1,
-        help="image columns averaged per ROI (default 1: its centre, the paper's model)",
-    )
-    sp.add_argument("--json", action="store_true", help="print JSON instead of text")
-    sp.set_defaults(handler=cmd_analyze)
+@dataclass(frozen=True)
+class AnalyzeOptions:
+    """The model's inputs besides the config; None: from the config, else the default."""
+
+    half_width: float | None = None  # corridor half-width, m
+    hfov_deg: float | None = None
+    width: int | None = None  # image width, px
+    columns: int = 1  # image columns averaged per ROI (1: its centre, the paper's model)
 
 
 # --- what the config says about the camera and the corridor ----------------------------
@@ -229,36 +212,37 @@ def analyse(
 # --- the command -------------------------------------------------------------------------
 
 
-def report(args: argparse.Namespace) -> dict[str, Any]:
-    from tauframe.cli.commands import load_registry
+def report(config_path: Path, sets: Sequence[str], opts: AnalyzeOptions) -> dict[str, Any]:
+    """The analysis of every controller of the config (what ``--json`` prints)."""
     from tauframe.config.model import load
     from tauframe.core.pipeline import Pipeline
+    from tauframe.extend import manager
 
-    if args.half_width is not None and not args.half_width > 0:
-        raise UserError(f"--half-width: must be > 0 m (got {args.half_width})")
-    if args.hfov_deg is not None and not 0 < args.hfov_deg < 180:
-        raise UserError(f"--hfov-deg: must be between 0 and 180 (got {args.hfov_deg})")
-    if args.width is not None and args.width < 2:
-        raise UserError(f"--width: must be at least 2 px (got {args.width})")
-    if args.columns < 1:
-        raise UserError(f"--columns: must be at least 1 (got {args.columns})")
-    registry = load_registry()
-    config: Any = load(Path(args.config), registry, args.sets)
-    Pipeline.check_only(config, registry, args.config)
-    camera, cam_source = camera_of(config.platform, args.hfov_deg, args.width)
-    half_width, hw_source = half_width_of(config.platform, args.half_width)
-    layout = registry.get("rois", config.rois.type).cls(config.rois)
-    angles = roi_angles(layout.regions(camera.width, camera.height), camera, args.columns)
+    if opts.half_width is not None and not opts.half_width > 0:
+        raise UserError(f"--half-width: must be > 0 m (got {opts.half_width})")
+    if opts.hfov_deg is not None and not 0 < opts.hfov_deg < 180:
+        raise UserError(f"--hfov-deg: must be between 0 and 180 (got {opts.hfov_deg})")
+    if opts.width is not None and opts.width < 2:
+        raise UserError(f"--width: must be at least 2 px (got {opts.width})")
+    if opts.columns < 1:
+        raise UserError(f"--columns: must be at least 1 (got {opts.columns})")
+    registry = manager.load_registry()
+    config = load(config_path, registry, sets)
+    Pipeline.check_only(config, registry, str(config_path))
+    camera, cam_source = camera_of(config.platform, opts.hfov_deg, opts.width)
+    half_width, hw_source = half_width_of(config.platform, opts.half_width)
+    layout = registry.build("rois", config.rois)
+    angles = roi_angles(layout.regions(camera.width, camera.height), camera, opts.columns)
     sa = config.supervisor.sense_act
     cycle = (sa.sense_s, sa.act_s, sa.discard) if sa.enabled else None
     controllers = {
         name: analyse(
-            registry.get("controller", cc.type).cls, cc, angles, half_width, cycle, args.columns
+            registry.get("controller", cc.type).cls, cc, angles, half_width, cycle, opts.columns
         )
         for name, cc in config.controllers.items()
     }
     return {
-        "config": str(args.config),
+        "config": str(config_path),
         "camera": {
             "width": camera.width,
             "height": camera.height,
@@ -269,7 +253,7 @@ def report(args: argparse.Namespace) -> dict[str, Any]:
         },
         "half_width_m": half_width,
         "half_width_source": hw_source,
-        "columns_per_roi": args.columns,
+        "columns_per_roi": opts.columns,
         "roi_angles_deg": {n: math.degrees(sum(a) / len(a)) for n, a in angles.items()},
         "sense_act": (
             {"sense_s": sa.sense_s, "act_s": sa.act_s, "discard": sa.discard} if cycle else None
@@ -338,9 +322,12 @@ def as_text(rep: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def cmd_analyze(args: argparse.Namespace) -> int:
-    rep = report(args)
-    if args.json:
+def analyze_command(
+    config_path: Path, sets: Sequence[str], options: AnalyzeOptions, as_json: bool = False
+) -> int:
+    """``tauframe analyze``: the report on stdout, as text or JSON."""
+    rep = report(config_path, sets, options)
+    if as_json:
         sys.stdout.write(json.dumps(rep, indent=2) + "\n")
     else:
         sys.stdout.write(as_text(rep))

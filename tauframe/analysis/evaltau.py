@@ -16,33 +16,31 @@ derotation with it.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from collections.abc import Sequence as Seq
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel
 
-from tauframe.analysis.groundtruth import GroundTruth, Sequence, load_sequence
-from tauframe.cli import add_set_option
-from tauframe.config.settings import RoiStatistics
+from tauframe.analysis.groundtruth import GroundTruth, RecordedSequence, load_sequence
+from tauframe.config.settings import PipelineConfig, RoiStatistics, StageConfig
 from tauframe.core.geometry import angular_velocity, forward_speed
 from tauframe.core.roistats import read_rois
-from tauframe.core.stages import RoiLayout, TauEstimator
+from tauframe.core.stages import STAGE_KINDS, RoiLayout, TauEstimator
 from tauframe.core.tracker import Tracker
 from tauframe.core.types import FloatArray, Frame, Roi, TauField
 from tauframe.errors import UserError
 from tauframe.extend.registry import Registry
 
-PERCEPTION = ("detector", "flow", "tau", "rois")
+PERCEPTION = tuple(k.section for k in STAGE_KINDS if k.perception)
 
 
 def perception_config(
     config: str | None, sets: Seq[str], path: Path, registry: Registry
-) -> BaseModel:
+) -> PipelineConfig:
     """The pipeline config to evaluate; sections it lacks are the seed pipeline's, so
     ``--set tau.derotate=true`` works without a config file. Its platform is ignored
     (eval-tau supplies the frames) and defaults to a replay of PATH to validate."""
@@ -74,8 +72,8 @@ def _r(x: float | None, digits: int = 4) -> float | None:
 
 
 def evaluate(
-    seq: Sequence,
-    config: BaseModel,
+    seq: RecordedSequence,
+    config: PipelineConfig,
     registry: Registry,
     speed: float | None = None,
     views: int = 5,
@@ -83,10 +81,10 @@ def evaluate(
     max_frames: int | None = None,
 ) -> dict[str, Any]:
     """Run the perception over ``seq`` and score its tau against the truth."""
-    c: Any = config
+    c = config
 
-    def stage(kind: str, cfg: Any) -> Any:
-        return registry.get(kind, cfg.type).cls(cfg)
+    def stage(kind: str, cfg: StageConfig) -> Any:
+        return registry.build(kind, cfg)
 
     tracker = Tracker(stage("detector", c.detector), stage("flow", c.flow), c.supervisor.redetect)
     tau: TauEstimator = stage("tau", c.tau)
@@ -161,7 +159,7 @@ def evaluate(
     }
 
 
-def _image(seq: Sequence, k: int) -> Any:
+def _image(seq: RecordedSequence, k: int) -> Any:
     import cv2
 
     from tauframe.errors import DataError
@@ -196,70 +194,44 @@ def _roi_values(
             out[name].append(reading.value / ref)
 
 
-# --- command line ----------------------------------------------------------------
+# --- the command ---------------------------------------------------------------
 
 
-def add_parser(sub: Any) -> None:
-    sp = sub.add_parser(
-        "eval-tau",
-        help="compare tau with the ground truth of a KITTI-style folder",
-        description="Run the config's tracker and tau estimator over a recorded folder and"
-        " report tau_est / tau_true (median, IQR, count) overall and per ROI; the truth"
-        " is Z / v_forward from poses.txt (triangulation) or a frame-0 depth (PnP).",
-    )
-    sp.add_argument("path", help="folder: images (or image_0/), calib.txt, poses.txt, depth")
-    sp.add_argument("--config", help="pipeline YAML (default: the seed pipeline)")
-    add_set_option(sp, "tau.derotate=true")
-    sp.add_argument("--json", action="store_true", help="print one JSON object")
-    sp.add_argument("--camera", metavar="FX,FY,CX,CY", help="intrinsics without calib.txt")
-    sp.add_argument(
-        "--baseline",
-        type=float,
-        metavar="M",
-        help="stereo baseline for disparity.png (default: from calib.txt P1)",
-    )
-    sp.add_argument("--fps", type=float, default=10.0, help="frame rate without times.txt")
-    sp.add_argument(
-        "--speed",
-        type=float,
-        metavar="M_PER_FRAME",
-        help="no poses.txt: assume straight motion at this speed instead of PnP",
-    )
-    sp.add_argument(
-        "--views",
-        type=int,
-        default=5,
-        help="tracked positions triangulated per feature (with poses; >= 2)",
-    )
-    sp.add_argument(
-        "--max-reproj-px",
-        type=float,
-        default=2.0,
-        help="a feature whose 3-D point misses its track by more has no truth",
-    )
-    sp.add_argument("--max-frames", type=int, metavar="N", help="use the first N frames")
-    sp.set_defaults(handler=cmd_eval_tau)
+@dataclass(frozen=True)
+class EvalOptions:
+    """``tauframe eval-tau``'s options besides the folder (same defaults)."""
+
+    config: str | None = None  # pipeline YAML; default: the seed pipeline
+    sets: tuple[str, ...] = ()
+    camera: str | None = None  # FX,FY,CX,CY without calib.txt
+    baseline: float | None = None  # stereo baseline, m (default: from calib.txt P1)
+    fps: float = 10.0  # without times.txt
+    speed: float | None = None  # m/frame: no poses.txt, assume straight motion
+    views: int = 5  # tracked positions triangulated per feature
+    max_reproj_px: float = 2.0
+    max_frames: int | None = None
 
 
-def cmd_eval_tau(args: argparse.Namespace) -> int:
-    from tauframe.cli.commands import load_registry
+def eval_tau_command(path: Path, opts: EvalOptions, as_json: bool = False) -> int:
+    """``tauframe eval-tau``: the report on stdout, as a table or one JSON object."""
+    from tauframe.extend import manager
 
-    if args.views < 2:
-        raise UserError(f"--views: at least 2 views are needed to triangulate (got {args.views})")
-    if args.max_frames is not None and args.max_frames < 2:
-        raise UserError(f"--max-frames: at least 2 frames are needed (got {args.max_frames})")
-    if args.fps <= 0 or args.max_reproj_px <= 0 or (args.speed is not None and args.speed <= 0):
+    if opts.views < 2:
+        raise UserError(f"--views: at least 2 views are needed to triangulate (got {opts.views})")
+    if opts.max_frames is not None and opts.max_frames < 2:
+        raise UserError(f"--max-frames: at least 2 frames are needed (got {opts.max_frames})")
+    if opts.fps <= 0 or opts.max_reproj_px <= 0 or (opts.speed is not None and opts.speed <= 0):
         raise UserError("--fps, --max-reproj-px and --speed must be > 0")
-    path = Path(args.path).expanduser()
-    registry = load_registry()
-    config = perception_config(args.config, args.sets, path, registry)
-    seq = load_sequence(path, args.camera, args.baseline, args.fps)
-    if args.speed is not None and seq.poses is not None:
+    path = path.expanduser()
+    registry = manager.load_registry()
+    config = perception_config(opts.config, opts.sets, path, registry)
+    seq = load_sequence(path, opts.camera, opts.baseline, opts.fps)
+    if opts.speed is not None and seq.poses is not None:
         raise UserError(f"--speed: {path} has poses.txt; --speed is for folders without poses")
     report = evaluate(
-        seq, config, registry, args.speed, args.views, args.max_reproj_px, args.max_frames
+        seq, config, registry, opts.speed, opts.views, opts.max_reproj_px, opts.max_frames
     )
-    if args.json:
+    if as_json:
         print(json.dumps(report))
     else:
         print_report(report)

@@ -46,7 +46,7 @@ DEPTH_FILES = ("disparity.png", "depth.npy")
 
 
 @dataclass(frozen=True)
-class Sequence:
+class RecordedSequence:
     """A recorded sequence and what is known about it."""
 
     path: Path
@@ -82,7 +82,7 @@ def parse_camera(text: str) -> tuple[float, float, float, float]:
 
 def load_sequence(
     path: Path, camera: str | None = None, baseline: float | None = None, fps: float = 10.0
-) -> Sequence:
+) -> RecordedSequence:
     if not path.is_dir():
         raise DataError(f"{path}: no such folder")
     folder = path / "image_0" if (path / "image_0").is_dir() else path
@@ -125,7 +125,7 @@ def load_sequence(
             f"{path}: no poses.txt and no {' or '.join(DEPTH_FILES)}: nothing to compute"
             " the true tau from"
         )
-    return Sequence(path, files, cam, times, poses, depth0)
+    return RecordedSequence(path, files, cam, times, poses, depth0)
 
 
 def read_depth(path: Path, cam: CameraModel, baseline: float | None) -> FloatArray | None:
@@ -157,7 +157,7 @@ def read_depth(path: Path, cam: CameraModel, baseline: float | None) -> FloatArr
 class GroundTruth:
     """Camera poses per frame and each feature's 3-D point, whichever way they are known."""
 
-    def __init__(self, seq: Sequence, speed: float | None, views: int, max_reproj: float):
+    def __init__(self, seq: RecordedSequence, speed: float | None, views: int, max_reproj: float):
         self.seq = seq
         self.speed = speed
         self.views = views

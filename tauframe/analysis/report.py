@@ -12,7 +12,6 @@ alone can be mailed or archived.
 
 from __future__ import annotations
 
-import argparse
 import base64
 import csv
 import html
@@ -235,7 +234,7 @@ def _cell(value: Any) -> Any:
 def print_table(rows: list[dict[str, Any]], wanted: list[str] | None, title: str) -> None:
     from rich.table import Table
 
-    from tauframe.cli.commands import _console
+    from tauframe.io.console import console
 
     metrics = main_metrics(rows, wanted)
     head, cells = table(aggregate(rows, metrics), metrics)
@@ -244,29 +243,18 @@ def print_table(rows: list[dict[str, Any]], wanted: list[str] | None, title: str
         t.add_column(h.replace(" (mean ± std)", ""), overflow="fold")
     for c in cells:
         t.add_row(*c)
-    _console().print(t)
+    console().print(t)
 
 
 # --- HTML -------------------------------------------------------------------------------
 
 
-def add_parser(subparsers: Any) -> None:
-    sp = subparsers.add_parser(
-        "report", help="PNGs and a self-contained HTML page of a run or a sweep directory"
-    )
-    sp.add_argument("path", help="a run directory (frames.csv) or a sweep directory (sweep.json)")
-    sp.add_argument("--out", help="the HTML file (default PATH/report.html)")
-    sp.add_argument(
-        "--roi", help="sweep: ROI of the perceived-versus-true tau figure (default: best covered)"
-    )
-    sp.set_defaults(handler=cmd_report)
-
-
-def cmd_report(args: argparse.Namespace) -> int:
-    path = Path(args.path)
-    out = Path(args.out) if args.out else path / "report.html"
+def report_command(path: Path, out: Path | None = None, roi: str | None = None) -> int:
+    """``tauframe report``: the page of a run or a sweep (default PATH/report.html),
+    whose path it prints; ``roi`` picks the sweep's perceived-versus-true tau ROI."""
+    out = out if out is not None else path / "report.html"
     if (path / "sweep.json").is_file():
-        report_sweep(path, out, args.roi)
+        report_sweep(path, out, roi)
     elif (path / "frames.csv").is_file():
         report_run(path, out)
     elif not path.is_dir():

@@ -5,7 +5,9 @@ registered stages' config models, discriminated by ``type:``, so a third-party
 stage is configurable exactly like a built-in one and ``tauframe schema`` lists it.
 ``type:`` is required in every stage section that is present, whether one stage of
 that kind is installed or several, so a config does not change meaning when a
-plugin is installed. pydantic is used here, at the boundary, and nowhere in the
+plugin is installed. The model derives from
+:class:`~tauframe.config.settings.PipelineConfig`, the static type that ``load`` and
+``validate`` return. pydantic is used here, at the boundary, and nowhere in the
 per-frame path.
 """
 
@@ -21,37 +23,30 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from tauframe.config.errors import TOP, Lines, dotted, format_errors, non_finite, yaml_problem
-from tauframe.config.settings import FaultsConfig, RoiStatistics, RunConfig, SupervisorConfig
+from tauframe.config.settings import PipelineConfig, RoiStageConfig, StageConfig
+from tauframe.core.stages import STAGE_KINDS
 from tauframe.errors import ConfigError
 from tauframe.extend.registry import Registry, StageInfo
 
 __all__ = ["Lines", "format_errors"]  # re-exported: callers format sub-config errors
 
-#: config section -> stage kind, for the single-stage sections
-SECTIONS = {
-    "platform": "platform",
-    "detector": "detector",
-    "flow": "flow",
-    "tau": "tau",
-    "rois": "rois",
-}
-#: the seed pipeline's defaults, used when a section is left out
-DEFAULTS = {"detector": "orb", "flow": "pyrlk", "tau": "magnitude", "rois": "paper5"}
-DEFAULT_CONTROLLER = ("balance", "tau_balancing")
+#: config section -> stage kind, for the sections that hold one stage
+SECTIONS = {k.section: k.kind for k in STAGE_KINDS if k.named is None}
+#: the seed pipeline's stage for a single-stage section that is left out
+DEFAULTS = {k.section: k.default for k in STAGE_KINDS if k.named is None and k.default}
 MAX_CONFIG_BYTES = 1_000_000
 
 
 @functools.lru_cache(maxsize=256)
-def tagged_config(info: StageInfo) -> type[BaseModel]:
+def tagged_config(info: StageInfo) -> type[StageConfig]:
     """The stage's own Config plus a required ``type: Literal[name]``, forbidding
     unknown keys. Cached: a section's default and the union member validated from
     YAML must be the same class, or a saved config would not compare equal."""
-    bases: tuple[type[BaseModel], ...] = (info.cls.Config,)
-    if info.kind == "rois":
-        bases = (info.cls.Config, RoiStatistics)
+    tagged = RoiStageConfig if info.kind == "rois" else StageConfig
+    bases: tuple[type[BaseModel], ...] = (info.cls.Config, tagged)
     tag: Any = Literal[info.name]
     model = cast(
-        type[BaseModel],
+        type[StageConfig],
         create_model(f"{info.kind}_{info.name}", __base__=bases, type=(tag, ...)),
     )
     settings: Any = {**model.model_config, "extra": "forbid", "frozen": True}
@@ -73,37 +68,31 @@ def _default(registry: Registry, kind: str, name: str) -> Any:
     return functools.partial(tagged_config(registry.get(kind, name)), type=name)
 
 
+def _entry(named: str, make: Any) -> dict[str, Any]:
+    """A named section's default: one entry, the default stage under its name."""
+    return {named: make()}
+
+
 @functools.lru_cache(maxsize=8)
-def _pipeline_model(registry: Registry) -> type[BaseModel]:
-    fields: dict[str, Any] = {
-        "version": (Literal[1], 1),
-        "seed": (int, Field(0, ge=0)),
-        "run": (RunConfig, Field(default_factory=RunConfig)),
-        "supervisor": (SupervisorConfig, Field(default_factory=SupervisorConfig)),
-        "faults": (FaultsConfig, Field(default_factory=FaultsConfig)),
-    }
-    for section, kind in SECTIONS.items():
-        union = _union(registry, kind)
+def _pipeline_model(registry: Registry) -> type[PipelineConfig]:
+    """PipelineConfig plus one field per stage section, in the table's order."""
+    fields: dict[str, Any] = {}
+    for row in STAGE_KINDS:
+        union = _union(registry, row.kind)
         if union is None:
             continue
-        default = DEFAULTS.get(section)
-        if default in registry.names(kind):
-            fields[section] = (union, Field(default_factory=_default(registry, kind, default)))
+        default = row.default if row.default in registry.names(row.kind) else None
+        make = _default(registry, row.kind, default) if default is not None else None
+        if row.named is None:
+            fields[row.section] = (union, ... if make is None else Field(default_factory=make))
         else:
-            fields[section] = (union, ...)
-    controller = _union(registry, "controller")
-    if controller is not None:
-        name, type_ = DEFAULT_CONTROLLER
-        factory: Any = dict
-        if type_ in registry.names("controller"):
-            make = _default(registry, "controller", type_)
-            factory = functools.partial(lambda m: {name: m()}, make)
-        mapping: Any = dict[str, controller]  # type: ignore[valid-type]
-        fields["controllers"] = (mapping, Field(default_factory=factory))
-    return create_model("Pipeline", __config__=ConfigDict(extra="forbid", frozen=True), **fields)
+            factory: Any = dict if make is None else functools.partial(_entry, row.named, make)
+            mapping: Any = dict[str, union]  # type: ignore[valid-type]
+            fields[row.section] = (mapping, Field(default_factory=factory))
+    return create_model("Pipeline", __base__=PipelineConfig, **fields)
 
 
-def pipeline_model(registry: Registry) -> type[BaseModel]:
+def pipeline_model(registry: Registry) -> type[PipelineConfig]:
     return _pipeline_model(registry)
 
 
@@ -269,14 +258,12 @@ def section_defaults(registry: Registry) -> dict[str, Any]:
     """What each left-out stage section means, as the least data that says it: only the
     default stage's ``type:``, so a ``--set`` that switches the type keeps no keys of
     the old stage."""
-    out: dict[str, Any] = {
-        section: {"type": name}
-        for section, name in DEFAULTS.items()
-        if name in registry.names(SECTIONS[section])
-    }
-    name, type_ = DEFAULT_CONTROLLER
-    if type_ in registry.names("controller"):
-        out["controllers"] = {name: {"type": type_}}
+    out: dict[str, Any] = {}
+    for row in STAGE_KINDS:
+        if row.default is None or row.default not in registry.names(row.kind):
+            continue
+        entry = {"type": row.default}
+        out[row.section] = entry if row.named is None else {row.named: entry}
     return out
 
 
@@ -342,10 +329,9 @@ def _assign(node: Any, part: str, value: Any, key: str, source: str) -> None:
 
 def validate(
     data: Mapping[str, Any], registry: Registry, source: str, lines: Lines | None = None
-) -> BaseModel:
+) -> PipelineConfig:
     """Validate raw config data against the registry's pipeline model."""
-    needed = {**SECTIONS, "controllers": "controller"}
-    missing = [f"{s} ({k})" for s, k in needed.items() if not registry.names(k)]
+    missing = [f"{k.section} ({k.kind})" for k in STAGE_KINDS if not registry.names(k.kind)]
     if missing:
         raise ConfigError(
             [f"{source}: no stage registered for {', '.join(missing)}; is a plugin disabled?"]
@@ -361,7 +347,7 @@ def validate(
     return config
 
 
-def load(path: Path | str, registry: Registry, overrides: Iterable[str] = ()) -> BaseModel:
+def load(path: Path | str, registry: Registry, overrides: Iterable[str] = ()) -> PipelineConfig:
     path = Path(path)
     overrides = list(overrides)
     raw, lines = _parse(path)

@@ -1,4 +1,5 @@
-"""Config models owned by the core (not by any plugin): ROI statistics, supervisor.
+"""Config models owned by the core (not by any plugin): ROI statistics, supervisor,
+faults, and the static type of the validated pipeline config.
 
 They are plain pydantic models with ``extra="forbid"`` so a misspelt key is an
 error, and ``frozen=True`` so a running pipeline cannot change its own config.
@@ -6,7 +7,8 @@ error, and ``frozen=True`` so a running pipeline cannot change its own config.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -323,3 +325,47 @@ class Intrinsics(Strict):
     fy: float = Field(gt=0)
     cx: float
     cy: float
+
+
+# --- the validated pipeline ----------------------------------------------------------
+
+
+class StageConfig(BaseModel):
+    """Base of every validated stage section: the stage's own ``Config`` plus the
+    ``type: Literal[name]`` tag the loader adds (:func:`tauframe.config.model.tagged_config`).
+
+    ``type`` is declared for type checkers only: the tagged model adds the real
+    field after the stage's own, so a saved config keeps its key order. No
+    ``model_config`` here: the tagged model sets ``extra="forbid"`` and ``frozen``.
+    """
+
+    if TYPE_CHECKING:
+        type: str
+
+
+class RoiStageConfig(StageConfig, RoiStatistics):
+    """A validated ``rois`` section: the layout's parameters and the ROI statistics."""
+
+
+class PipelineConfig(Strict):
+    """The static type of what :func:`tauframe.config.model.load` and ``validate``
+    return. The model they validate with derives from this one and adds a field per
+    stage section, typed as the union of the registered stages' tagged configs (it
+    depends on the installed plugins, so it is built at run time); those sections
+    are declared here for type checkers only. Validation refuses a registry that
+    lacks a kind, so a validated config has every section.
+    """
+
+    version: Literal[1] = 1
+    seed: int = Field(0, ge=0)
+    run: RunConfig = Field(default_factory=RunConfig)
+    supervisor: SupervisorConfig = Field(default_factory=SupervisorConfig)
+    faults: FaultsConfig = Field(default_factory=FaultsConfig)
+
+    if TYPE_CHECKING:
+        platform: StageConfig
+        detector: StageConfig
+        flow: StageConfig
+        tau: StageConfig
+        rois: RoiStageConfig
+        controllers: Mapping[str, StageConfig]

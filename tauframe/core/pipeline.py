@@ -10,11 +10,8 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
 
-from pydantic import BaseModel
-
-from tauframe.config.settings import RoiStatistics, SupervisorConfig
+from tauframe.config.settings import PipelineConfig, RoiStatistics, SupervisorConfig
 from tauframe.core.faults import Faults
 from tauframe.core.roistats import read_rois
 from tauframe.core.stages import Controller, Platform, RoiLayout, TauEstimator
@@ -48,10 +45,6 @@ class Perception:
     tau: TauField
     regions: list[Roi]
     readings: dict[str, RoiReading]
-
-
-def _build(registry: Registry, kind: str, cfg: BaseModel) -> Any:
-    return registry.get(kind, cfg.type).cls(cfg)  # type: ignore[attr-defined]
 
 
 def sides_of(regions: list[Roi], width: int) -> tuple[list[str], list[str], str | None]:
@@ -119,23 +112,22 @@ def check_references(
 
 
 class Pipeline:
-    def __init__(self, config: BaseModel, registry: Registry, source: str = "config") -> None:
-        self.config = config
-        c: Any = config
-        self.layout: RoiLayout = _build(registry, "rois", c.rois)
+    def __init__(self, config: PipelineConfig, registry: Registry, source: str = "config") -> None:
+        self.config = c = config
+        self.layout: RoiLayout = registry.build("rois", c.rois)
         self.controllers: dict[str, Controller] = {
-            name: _build(registry, "controller", cc) for name, cc in c.controllers.items()
+            name: registry.build("controller", cc) for name, cc in c.controllers.items()
         }
         self._source = source
         supervisor_cfg = check_references(c.supervisor, self.layout, self.controllers, source)
         self.supervisor = Supervisor(supervisor_cfg, self.controllers)
-        self.tau: TauEstimator = _build(registry, "tau", c.tau)
+        self.tau: TauEstimator = registry.build("tau", c.tau)
         self.stats: RoiStatistics = c.rois
         # injected faults (none by default) wrap the flow stage and the platform
         self.faults = Faults(c.faults, c.seed)
         self.tracker = Tracker(
-            _build(registry, "detector", c.detector),
-            self.faults.wrap_flow(_build(registry, "flow", c.flow)),
+            registry.build("detector", c.detector),
+            self.faults.wrap_flow(registry.build("flow", c.flow)),
             c.supervisor.redetect,
         )
         self._regions: dict[tuple[int, int], list[Roi]] = {}
@@ -143,17 +135,14 @@ class Pipeline:
         # simulator's truth) says so by having observe(frame); see stages.TauEstimator
         self._observe: Callable[[Frame], None] | None = getattr(self.tau, "observe", None)
         # last: a platform may open files or devices, which a config error should not
-        self.platform: Platform = self.faults.wrap_platform(
-            _build(registry, "platform", c.platform)
-        )
+        self.platform: Platform = self.faults.wrap_platform(registry.build("platform", c.platform))
 
     @staticmethod
-    def check_only(config: BaseModel, registry: Registry, source: str = "config") -> None:
+    def check_only(config: PipelineConfig, registry: Registry, source: str = "config") -> None:
         """The cross-section checks of a full build, without opening the platform."""
-        c: Any = config
-        layout = _build(registry, "rois", c.rois)
-        ctrls = {n: _build(registry, "controller", cc) for n, cc in c.controllers.items()}
-        check_references(c.supervisor, layout, ctrls, source)
+        layout = registry.build("rois", config.rois)
+        ctrls = {n: registry.build("controller", cc) for n, cc in config.controllers.items()}
+        check_references(config.supervisor, layout, ctrls, source)
 
     def regions(self, width: int, height: int) -> list[Roi]:
         """The layout at this image size (computed once per size). Validation checked
@@ -212,6 +201,3 @@ class Pipeline:
                 if max_frames is not None and n >= max_frames:
                     break
         return n
-
-    def facts(self) -> Mapping[str, Any]:
-        return self.platform.facts()

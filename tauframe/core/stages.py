@@ -1,16 +1,20 @@
-"""The protocol of each stage kind.
+"""The stage kinds: the protocol of each, the one table of kinds, the class contract.
 
 A stage is any class with a ``name`` (what a config's ``type:`` selects), a pydantic
 ``Config`` model of its parameters, and the method(s) of its kind; it is built as
 ``cls(config)``. Plugins need not import or subclass anything from here: these
 protocols are checked structurally (mypy, and :mod:`tauframe.testing` at run time).
+:data:`STAGE_KINDS` is the single list of kinds; hooks, config sections, defaults
+and eval-tau's perception stages are derived from it. :class:`OpenLoopPlatform` is
+an optional base for platforms that only play frames.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from types import TracebackType
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, Self, runtime_checkable
 
 from pydantic import BaseModel
 
@@ -27,11 +31,6 @@ from tauframe.core.types import (
     Roi,
     TauField,
 )
-
-
-class Stage(Protocol):
-    name: ClassVar[str]
-    Config: ClassVar[type[BaseModel]]
 
 
 @runtime_checkable
@@ -113,6 +112,7 @@ class Platform(Protocol):
         exc_type: type[BaseException] | None,
         exc: BaseException | None,
         tb: TracebackType | None,
+        /,
     ) -> None: ...
 
     def frames(self) -> Iterator[Frame]: ...
@@ -124,12 +124,112 @@ class Platform(Protocol):
     def metrics(self) -> Mapping[str, Any]: ...
 
 
-#: stage kind -> (protocol, config section name, hook name)
-KINDS: dict[str, type] = {
-    "detector": Detector,
-    "flow": FlowEstimator,
-    "tau": TauEstimator,
-    "rois": RoiLayout,
-    "controller": Controller,
-    "platform": Platform,
-}
+# --- the stage kinds -------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class StageKind:
+    """One kind of stage, and everything tauframe derives from it: the registry's
+    kinds, the hook that registers it, the pipeline config's section and its
+    default, and whether eval-tau and the benchmark run it (the perception half).
+
+    ``named`` marks a section that maps names to stages (``controllers``): a
+    left-out section is then ``{named: {type: default}}``; otherwise the section
+    holds one stage and a left-out one is ``{type: default}`` (``default`` None:
+    the section is required).
+    """
+
+    kind: str
+    protocol: type
+    hook: str
+    section: str
+    default: str | None = None
+    named: str | None = None
+    perception: bool = False
+
+    @property
+    def methods(self) -> tuple[str, ...]:
+        """The methods a stage class must have: the protocol's public ones, and the
+        context-manager pair where the protocol has it (a platform)."""
+        own = self.protocol.__dict__
+        return tuple(
+            m
+            for m in own
+            if callable(own[m]) and (not m.startswith("_") or m in ("__enter__", "__exit__"))
+        )
+
+
+#: every stage kind, in the order of the pipeline config's sections (a saved
+#: config lists them in this order)
+STAGE_KINDS: tuple[StageKind, ...] = (
+    StageKind("platform", Platform, "register_platforms", "platform"),
+    StageKind("detector", Detector, "register_detectors", "detector", "orb", perception=True),
+    StageKind("flow", FlowEstimator, "register_flow", "flow", "pyrlk", perception=True),
+    StageKind("tau", TauEstimator, "register_tau", "tau", "magnitude", perception=True),
+    StageKind("rois", RoiLayout, "register_rois", "rois", "paper5", perception=True),
+    StageKind(
+        "controller", Controller, "register_controllers", "controllers", "tau_balancing", "balance"
+    ),
+)
+#: stage kind -> its row
+KINDS: dict[str, StageKind] = {k.kind: k for k in STAGE_KINDS}
+
+
+def class_problem(kind: str, cls: object) -> str | None:
+    """What is wrong with ``cls`` as a stage class of ``kind``, or None.
+
+    The one statement of the class-level contract: the registry turns a problem into
+    a PluginError at registration, :func:`tauframe.testing.check_class` into an
+    AssertionError. ``Config`` must be frozen (a running pipeline cannot change its
+    own parameters) and forbid extra keys (a misspelt key is an error, whichever
+    loader reads it); ``type`` is the core's, added to every section.
+    """
+    if not isinstance(cls, type):
+        return "register() takes the stage class, not an instance"
+    name = getattr(cls, "name", None)
+    if not isinstance(name, str) or not name.isidentifier():
+        return f"class attribute 'name' must be an identifier string, got {name!r}"
+    model = getattr(cls, "Config", None)
+    if not (isinstance(model, type) and issubclass(model, BaseModel)):
+        return f"class attribute 'Config' must be a pydantic model class, got {model!r}"
+    if "type" in model.model_fields:
+        return "its Config must not define 'type' (tauframe adds it)"
+    if model.model_config.get("extra") != "forbid":
+        return 'its Config needs model_config extra="forbid" so a misspelt key is an error'
+    if not model.model_config.get("frozen"):
+        return "its Config needs model_config frozen=True so a run cannot change it"
+    missing = [m for m in KINDS[kind].methods if not callable(getattr(cls, m, None))]
+    if missing:
+        return f"missing method(s) {', '.join(missing)} of a {kind}"
+    return None
+
+
+# --- an optional base ------------------------------------------------------------
+
+
+class OpenLoopPlatform:
+    """Optional base for a platform whose frames do not depend on the commands: a
+    recording, a scripted scene. Nothing needs opening or stopping, so entering and
+    leaving do nothing, ``apply`` drops the command (override it to log them), and
+    ``facts`` says ``open_loop``. A subclass gives ``name``, ``Config``,
+    ``__init__`` and ``frames()``; the registry checks that ``frames`` is there.
+    """
+
+    name: ClassVar[str]
+    Config: ClassVar[type[BaseModel]]
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        """Nothing to close; an error in the run goes on (returns None, not True)."""
+
+    def apply(self, command: Command) -> None:
+        """Open loop: the recording cannot act on a command."""
+
+    def facts(self) -> Mapping[str, Any]:
+        """Extend with ``{**super().facts(), ...}``."""
+        return {"type": self.name, "open_loop": True}
+
+    def metrics(self) -> Mapping[str, Any]:
+        return {}

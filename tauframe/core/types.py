@@ -11,9 +11,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from tauframe.config.settings import Intrinsics
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -37,6 +41,26 @@ class CameraModel:
         """Square pixels and principal point at the image centre, as simulators render."""
         f = (width / 2.0) / math.tan(hfov_rad / 2.0)
         return cls(f, f, width / 2.0, height / 2.0, width, height)
+
+
+def camera_for(
+    intrinsics: Intrinsics | None, hfov_deg: float, width: int, height: int
+) -> CameraModel:
+    """A platform's camera at the size of its first frame: the configured (or
+    recorded) intrinsics if there are any, else square pixels from the horizontal
+    field of view. Replay, rosbag and the robot platform share this rule."""
+    if intrinsics is not None:
+        k = intrinsics
+        return CameraModel(k.fx, k.fy, k.cx, k.cy, width, height)
+    return CameraModel.from_hfov(width, height, math.radians(hfov_deg))
+
+
+def size_change(first: CameraModel | None, width: int, height: int) -> str | None:
+    """The problem with a frame of ``width`` x ``height`` after a first frame of
+    another size (the tracker and the ROIs assume one size), or None."""
+    if first is None or (width, height) == (first.width, first.height):
+        return None
+    return f"size {width}x{height} differs from the first frame's {first.width}x{first.height}"
 
 
 @dataclass(frozen=True)

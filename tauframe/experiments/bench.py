@@ -10,7 +10,6 @@ agree frame by frame, or the comparison would be between two different methods.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import math
@@ -18,14 +17,15 @@ import statistics
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
 import cv2
 import numpy as np
 
-from tauframe.cli import add_set_option
 from tauframe.config.model import DEFAULTS, apply_overrides, read_yaml, validate
+from tauframe.config.settings import PipelineConfig
 from tauframe.core.roistats import read_rois
 from tauframe.core.stages import Detector, FlowEstimator
 from tauframe.core.synthetic import PlaneScene
@@ -35,19 +35,17 @@ from tauframe.experiments.benchbare import BareUnsupported, Result, bare_loop, r
 from tauframe.extend.registry import Registry
 
 
-def add_parser(subparsers: Any) -> None:
-    sp = subparsers.add_parser(
-        "bench", help="time the perception step against a bare OpenCV loop on synthetic frames"
-    )
-    sp.add_argument("--size", default="640x480", help="frame size WIDTHxHEIGHT (640x480)")
-    sp.add_argument("--features", type=int, default=300, help="max_features (300)")
-    sp.add_argument("--frames", type=int, default=200, help="frames in the sequence (200)")
-    sp.add_argument("--threads", type=int, default=1, help="cv2.setNumThreads (1)")
-    sp.add_argument("--repeat", type=int, default=3, help="passes of each path; per-frame min (3)")
-    sp.add_argument("--json", action="store_true", help="print one JSON object")
-    sp.add_argument("--config", help="pipeline YAML (default: the seed pipeline)")
-    add_set_option(sp, "flow.fb_max_px=null")
-    sp.set_defaults(handler=cmd_bench)
+@dataclass(frozen=True)
+class BenchOptions:
+    """What ``tauframe bench`` measures (its options, with the same defaults)."""
+
+    size: str = "640x480"  # WIDTHxHEIGHT
+    features: int = 300  # max_features
+    frames: int = 200
+    threads: int = 1  # cv2.setNumThreads
+    repeat: int = 3  # passes of each path; per-frame minimum
+    config: Path | None = None  # default: the seed pipeline
+    sets: tuple[str, ...] = ()
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -72,11 +70,11 @@ def render(scene: PlaneScene, n: int) -> list[Frame]:
     return [dataclasses.replace(f, truth=None) for f in scene.frames(n)]
 
 
-def bench_config(args: argparse.Namespace, registry: Registry, scene: PlaneScene) -> Any:
+def bench_config(options: BenchOptions, registry: Registry, scene: PlaneScene) -> PipelineConfig:
     """The user's config (or the seed pipeline) on the bench's own synthetic platform,
     with max_features = --features; --set applies last, so it can change anything."""
-    source = args.config or "bench"
-    data: dict[str, Any] = read_yaml(Path(args.config)) if args.config else {}
+    source = str(options.config) if options.config else "bench"
+    data: dict[str, Any] = read_yaml(options.config) if options.config else {}
     for section, name in DEFAULTS.items():
         # so --set flow.fb_max_px=null works without a config naming the flow stage
         if not isinstance(data.get(section), dict):
@@ -86,22 +84,24 @@ def bench_config(args: argparse.Namespace, registry: Registry, scene: PlaneScene
         "width": scene.width,
         "height": scene.height,
         "fps": scene.fps,
-        "frames": args.frames,
+        "frames": options.frames,
         "distance_m": scene.z0,
         "speed": scene.v,
     }
     sup = dict(data.get("supervisor") or {})
     redetect = dict(sup.get("redetect") or {})
-    redetect["max_features"] = args.features
+    redetect["max_features"] = options.features
     # steady-state frames are LK-only: re-detect below 70 % (default min_ratio), and
     # never because a min_tracks above the feature count asks for it every frame
-    redetect.setdefault("min_tracks", args.features // 2)
+    redetect.setdefault("min_tracks", options.features // 2)
     sup["redetect"] = redetect
     data["supervisor"] = sup
-    return validate(apply_overrides(data, args.sets, source), registry, source)
+    return validate(apply_overrides(data, options.sets, source), registry, source)
 
 
-def framework_pass(config: Any, registry: Registry, frames: Sequence[Frame]) -> Iterator[Result]:
+def framework_pass(
+    config: PipelineConfig, registry: Registry, frames: Sequence[Frame]
+) -> Iterator[Result]:
     """Pipeline.perceive (the perception half of Pipeline.run), timed the same way."""
     from tauframe.core.pipeline import Pipeline
 
@@ -146,7 +146,9 @@ class _TimedFlow:
         return out
 
 
-def stage_pass(config: Any, registry: Registry, frames: Sequence[Frame]) -> dict[str, float]:
+def stage_pass(
+    config: PipelineConfig, registry: Registry, frames: Sequence[Frame]
+) -> dict[str, float]:
     """Per-stage medians: detect over the frames that re-detect, the rest over all."""
     from tauframe.core.pipeline import Pipeline
 
@@ -181,7 +183,7 @@ def _median(values: Sequence[float]) -> float:
 
 
 def lockstep(
-    config: Any, registry: Registry, frames: Sequence[Frame], rects: Any, repeat: int
+    config: PipelineConfig, registry: Registry, frames: Sequence[Frame], rects: Any, repeat: int
 ) -> tuple[list[list[Result]], list[list[Result]] | None, str | None]:
     """Both paths over the frames, ``repeat`` times, in lock-step: frame by frame, the
     one going first alternating with the frame and the pass (the first to touch a
@@ -252,37 +254,40 @@ def _round(x: float) -> float | None:
     return None if not math.isfinite(x) else round(x, 4)
 
 
-def run_bench(args: argparse.Namespace, registry: Registry) -> dict[str, Any]:
-    width, height = parse_size(args.size)
-    for flag, value, least in (("--features", args.features, 1), ("--frames", args.frames, 2)):
+def run_bench(options: BenchOptions, registry: Registry) -> dict[str, Any]:
+    width, height = parse_size(options.size)
+    for flag, value, least in (
+        ("--features", options.features, 1),
+        ("--frames", options.frames, 2),
+    ):
         if value < least:
             raise UserError(f"{flag}: must be at least {least} (got {value})")
-    if args.threads < 1 or args.repeat < 1:
+    if options.threads < 1 or options.repeat < 1:
         raise UserError(
-            f"--threads and --repeat: must be at least 1 (got {args.threads}, {args.repeat})"
+            f"--threads and --repeat: must be at least 1 (got {options.threads}, {options.repeat})"
         )
-    scene = scene_for(width, height, args.frames)
-    config = bench_config(args, registry, scene)
-    frames = render(scene, args.frames)
+    scene = scene_for(width, height, options.frames)
+    config = bench_config(options, registry, scene)
+    frames = render(scene, options.frames)
     from tauframe.core.pipeline import Pipeline
 
     regions = Pipeline(config, registry, "bench").regions(width, height)
     rects = [(r.name, r.x0, r.y0, r.x1, r.y1) for r in regions]
     previous = cv2.getNumThreads()
-    cv2.setNumThreads(args.threads)
+    cv2.setNumThreads(options.threads)
     try:
-        fw, bare, note = lockstep(config, registry, frames, rects, args.repeat)
-        runs = [stage_pass(config, registry, frames) for _ in range(args.repeat)]
+        fw, bare, note = lockstep(config, registry, frames, rects, options.repeat)
+        runs = [stage_pass(config, registry, frames) for _ in range(options.repeat)]
         stages = {k: min(r[k] for r in runs) for k in runs[0]}
     finally:
         cv2.setNumThreads(previous)
     c = config
     report: dict[str, Any] = {
         "frame_size": f"{width}x{height}",
-        "n_features": args.features,
-        "n_frames": args.frames,
-        "threads": args.threads,
-        "repeat": args.repeat,
+        "n_features": options.features,
+        "n_frames": options.frames,
+        "threads": options.threads,
+        "repeat": options.repeat,
         "pipeline": {
             "detector": c.detector.type,
             "flow": c.flow.type,
@@ -300,11 +305,12 @@ def run_bench(args: argparse.Namespace, registry: Registry) -> dict[str, Any]:
     return report
 
 
-def cmd_bench(args: argparse.Namespace) -> int:
-    from tauframe.cli.commands import load_registry
+def bench_command(options: BenchOptions, as_json: bool = False) -> int:
+    """``tauframe bench``: the report on stdout, as text or one JSON object."""
+    from tauframe.extend import manager
 
-    report = run_bench(args, load_registry())
-    if args.json:
+    report = run_bench(options, manager.load_registry())
+    if as_json:
         print(json.dumps(report))
         return 0
     out = sys.stdout

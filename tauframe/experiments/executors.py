@@ -1,6 +1,7 @@
 """Executing a sweep's runs: one run in a worker, a local process pool, a Ray cluster.
 
-A run is an ordinary run directory (the same Pipeline and RunLog as ``tauframe run``).
+A run is an ordinary run directory, written by the same :func:`tauframe.session.run_session`
+as ``tauframe run``.
 Workers are spawn-started and single-threaded (OpenCV, OpenMP, BLAS), so N workers on
 N cores do not fight over them; the limits must be set before numpy and OpenCV load,
 which is why this module and :mod:`tauframe.experiments.sweep` import nothing heavy at import
@@ -141,31 +142,17 @@ def execute(spec: RunSpec, run_dir: str) -> dict[str, Any]:
 
 
 def _run(spec: RunSpec, out: Path) -> dict[str, Any]:
-    import traceback
-
-    from tauframe.cli.commands import load_registry
     from tauframe.config.model import validate
     from tauframe.core.pipeline import Pipeline
-    from tauframe.io.runlog import RunLog
+    from tauframe.extend import manager
+    from tauframe.session import run_session
 
     if _CACHE.registry is None:
-        _CACHE.registry = load_registry()
+        _CACHE.registry = manager.load_registry()
     registry = _CACHE.registry
-    config: Any = validate(yaml.safe_load(spec.config_yaml), registry, spec.source)
+    config = validate(yaml.safe_load(spec.config_yaml), registry, spec.source)
     pipeline = Pipeline(config, registry, spec.source)
-    log = RunLog(out, spec.config_yaml, config.rois, config.run.flush_s)
-    interrupted, error = False, None
-    try:
-        pipeline.run(log, config.run.max_frames)
-    except KeyboardInterrupt:
-        interrupted = True
-    except Exception as exc:
-        error = f"{type(exc).__name__}: {exc}"
-        (out / "error.txt").write_text(traceback.format_exc())
-    finally:
-        facts, metrics = dict(pipeline.platform.facts()), dict(pipeline.platform.metrics())
-        summary = log.close(facts, metrics, config.seed, interrupted, error)
-    return summary
+    return run_session(pipeline, out, spec.config_yaml, keep_errors=True)
 
 
 def ray_task(spec: RunSpec) -> tuple[dict[str, Any], dict[str, bytes]]:

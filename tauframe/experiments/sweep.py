@@ -16,7 +16,6 @@ worker, not the sweep), ``ray`` submits the same function to a Ray cluster.
 
 from __future__ import annotations
 
-import argparse
 import functools
 import itertools
 import json
@@ -25,6 +24,7 @@ import re
 import sys
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -225,61 +225,55 @@ def _seed_keys(config: Any) -> list[str]:
 # --- the command ------------------------------------------------------------------------
 
 
-def add_parser(subparsers: Any) -> None:
-    from tauframe.cli import add_set_option
+@dataclass(frozen=True)
+class SweepOptions:
+    """``tauframe sweep``'s options besides the sweep file (same defaults)."""
 
-    sp = subparsers.add_parser(
-        "sweep", help="run a config over variants, worlds and seeds, in parallel, resumably"
-    )
-    sp.add_argument("sweep", help="sweep YAML file (base config, grid/zip/variants, seeds)")
-    sp.add_argument("--out", help="sweep directory (default runs/sweeps/<sweep name>)")
-    sp.add_argument("--workers", type=int, metavar="N", help="parallel runs (default: cores)")
-    sp.add_argument("--executor", choices=("local", "ray"), default="local")
-    sp.add_argument(
-        "--address", help="ray: cluster address (default $RAY_ADDRESS, else a local instance)"
-    )
-    add_set_option(sp, "platform.max_time_s=20")  # every run, before the variants' own
-    sp.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
-    sp.add_argument("--quiet", action="store_true", help="no progress, no table")
-    sp.set_defaults(handler=cmd_sweep)
+    out: Path | None = None  # default runs/sweeps/<sweep name>
+    workers: int | None = None  # parallel runs; default: cores
+    executor: Literal["local", "ray"] = "local"
+    address: str | None = None  # ray: cluster address
+    sets: tuple[str, ...] = ()  # every run, before the variants' own
+    dry_run: bool = False  # validate and list the runs only
+    quiet: bool = False  # no progress, no table
 
 
-def cmd_sweep(args: argparse.Namespace) -> int:
+def sweep_command(path: Path, opts: SweepOptions) -> int:
+    """``tauframe sweep``: 0 when every run finished, 1 when one failed."""
     from tauframe.analysis.report import print_table, write_results
-    from tauframe.cli.commands import load_registry
+    from tauframe.extend import manager
 
-    path = Path(args.sweep)
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers: must be >= 1 (got {args.workers})")
+    if opts.workers is not None and opts.workers < 1:
+        raise UserError(f"--workers: must be >= 1 (got {opts.workers})")
     started = time.perf_counter()
     spec = read_sweep(path)
-    runs = expand(spec, path, load_registry(), args.sets)
-    out = Path(args.out) if args.out else Path("runs") / "sweeps" / path.stem
+    runs = expand(spec, path, manager.load_registry(), opts.sets)
+    out = opts.out if opts.out is not None else Path("runs") / "sweeps" / path.stem
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a directory")
     todo = [r for r in runs if not finished(out / "runs" / r.name, r.config_yaml)]
-    workers = min(args.workers or os.cpu_count() or 1, max(len(todo), 1))
-    if not args.quiet:
+    workers = min(opts.workers or os.cpu_count() or 1, max(len(todo), 1))
+    if not opts.quiet:
         print(
             f"{path}: {len(runs)} runs validated in {time.perf_counter() - started:.1f} s;"
             f" {len(runs) - len(todo)} done, {len(todo)} to run"
-            + (f" ({args.executor}, {workers} workers)" if todo and not args.dry_run else ""),
+            + (f" ({opts.executor}, {workers} workers)" if todo and not opts.dry_run else ""),
             file=sys.stderr,
         )
-    if args.dry_run:
+    if opts.dry_run:
         for r in runs:
             print(f"{'todo' if r in todo else 'done'}  {r.name}  {r.variant}")
         return 0
     out.mkdir(parents=True, exist_ok=True)
     (out / "sweep.yaml").write_text(path.read_text())
-    write_manifest(out, path, spec, runs, args.sets)
+    write_manifest(out, path, spec, runs, opts.sets)
     statuses: dict[str, str] = {}
     try:
         if todo:
-            _execute(args, todo, out, workers, statuses)
+            _execute(opts, todo, out, workers, statuses)
     finally:
         rows = write_results(out)
-    if not args.quiet:
+    if not opts.quiet:
         print_table(rows, spec.metrics, title=f"sweep {out}")
         print(f"results: {out / 'results.csv'}, {out / 'results.md'}", file=sys.stderr)
     if "interrupted" in statuses.values():
@@ -292,7 +286,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _execute(
-    args: argparse.Namespace, todo: list[RunSpec], out: Path, workers: int, statuses: dict[str, str]
+    opts: SweepOptions, todo: list[RunSpec], out: Path, workers: int, statuses: dict[str, str]
 ) -> None:
     """Run ``todo`` with the chosen executor, a progress bar on a terminal, a line per
     finished run elsewhere (a log), and each failure's error as it happens."""
@@ -302,17 +296,17 @@ def _execute(
 
     with ExitStack() as stack:
         advance: Callable[[], None] | None = None
-        if not args.quiet and sys.stderr.isatty():
+        if not opts.quiet and sys.stderr.isatty():
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-            from tauframe.cli.commands import _console
+            from tauframe.io.console import console
 
             bar = stack.enter_context(
                 Progress(
                     BarColumn(),
                     MofNCompleteColumn(),
                     TimeElapsedColumn(),
-                    console=_console(stderr=True),
+                    console=console(stderr=True),
                 )
             )
             task = bar.add_task("runs", total=len(todo))
@@ -324,14 +318,14 @@ def _execute(
                 print(f"failed: {run.name}: {result['error']}", file=sys.stderr)
             if advance is not None:
                 advance()
-            elif not args.quiet:
+            elif not opts.quiet:
                 n, wall = len(statuses), result.get("wall_s")
                 print(
                     f"[{n}/{len(todo)}] {run.name}: {result['status']} ({wall} s)", file=sys.stderr
                 )
 
-        if args.executor == "ray":
-            run_ray(todo, out, args.workers, args.address, done)
+        if opts.executor == "ray":
+            run_ray(todo, out, opts.workers, opts.address, done)
         else:
             run_local(todo, out, workers, done)
 

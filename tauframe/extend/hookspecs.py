@@ -4,6 +4,10 @@ One hook per stage kind. Each receives ``register``, a function bound to that ki
 ``register(StageClass)``. Binding the kind to the hook (rather than one generic hook
 taking a kind string) lets pluggy's ``check_pending`` catch a misspelt hook and lets
 the registry attribute every stage to the distribution that provided it.
+
+The hooks are written out (not generated from :data:`tauframe.core.stages.STAGE_KINDS`)
+because they are what a plugin author reads and what pluggy checks implementations
+against; ``HOOK_KINDS`` comes from the table, and a test keeps the two in step.
 """
 
 from __future__ import annotations
@@ -12,6 +16,8 @@ from collections.abc import Callable
 from typing import Any
 
 import pluggy
+
+from tauframe.core.stages import STAGE_KINDS
 
 hookspec = pluggy.HookspecMarker("tauframe")
 hookimpl = pluggy.HookimplMarker("tauframe")
@@ -50,11 +56,4 @@ def register_platforms(register: Register) -> None:
 
 
 #: hook name -> stage kind
-HOOK_KINDS = {
-    "register_detectors": "detector",
-    "register_flow": "flow",
-    "register_tau": "tau",
-    "register_rois": "rois",
-    "register_controllers": "controller",
-    "register_platforms": "platform",
-}
+HOOK_KINDS: dict[str, str] = {k.hook: k.kind for k in STAGE_KINDS}

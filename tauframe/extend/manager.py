@@ -18,7 +18,7 @@ import pluggy
 
 from tauframe.errors import PluginError
 from tauframe.extend import hookspecs
-from tauframe.extend.registry import suggest
+from tauframe.extend.registry import Registry, build_registry, suggest
 
 GROUP = "tauframe"
 DISABLE_ENV = "TAUFRAME_DISABLE_PLUGINS"
@@ -52,6 +52,13 @@ def build_plugin_manager(
         _load_entry_points(pm)
     _check_pending(pm)
     return pm
+
+
+def load_registry() -> Registry:
+    """The registry of every installed stage: what ``tauframe run``, the sweep workers
+    and the benchmarks build pipelines from. Tests replace this function (it is looked
+    up at call time) to run a command against a registry of throwaway plugins."""
+    return build_registry(build_plugin_manager())
 
 
 def _load_entry_points(pm: pluggy.PluginManager) -> None:

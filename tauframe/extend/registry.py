@@ -1,8 +1,11 @@
 """The registry of stage classes, filled by the plugins' register hooks.
 
-It owns the two rules every later piece relies on: a (kind, name) pair has exactly
-one provider (a second is an error naming both distributions), and an unknown name
-gets a "did you mean" suggestion.
+It owns the rules every later piece relies on: a stage class meets the class
+contract when it is registered (:func:`tauframe.core.stages.class_problem`: a
+``name``, a frozen ``Config`` forbidding extra keys, the methods of its kind), a
+(kind, name) pair has exactly one provider (a second is an error naming both
+distributions), and an unknown name gets a "did you mean" suggestion.
+:meth:`Registry.build` makes the stage a validated config section names.
 """
 
 from __future__ import annotations
@@ -13,18 +16,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import pluggy
-from pydantic import BaseModel
 
-from tauframe.core.stages import KINDS
+from tauframe.config.settings import StageConfig
+from tauframe.core.stages import class_problem
 from tauframe.errors import PluginError
 from tauframe.extend.hookspecs import HOOK_KINDS
-
-_PROTOCOL_METHODS = {
-    kind: sorted(m for m in proto.__dict__ if not m.startswith("_") and callable(proto.__dict__[m]))
-    + (["__enter__", "__exit__"] if kind == "platform" else [])
-    for kind, proto in KINDS.items()
-}
-
 
 NOT_INSTALLED = "(not installed)"
 
@@ -78,6 +74,11 @@ class Registry:
                 f"unknown {kind} {name!r}{suggest(name, names)} (registered: {', '.join(names)})"
             ) from None
 
+    def build(self, kind: str, config: StageConfig) -> Any:
+        """The stage that a validated section configures: the class its ``type:``
+        names, called with the section (a KeyError for an unregistered name)."""
+        return self.get(kind, config.type).cls(config)
+
     def __iter__(self) -> Iterator[StageInfo]:
         return iter(sorted(self._stages.values(), key=lambda s: (s.kind, s.name)))
 
@@ -86,20 +87,10 @@ class Registry:
 
 
 def _check_stage_class(kind: str, cls: type[Any], plugin: str) -> None:
-    where = f"plugin {plugin!r} registered {kind} {getattr(cls, '__name__', cls)!r}"
-    if not isinstance(cls, type):
-        raise PluginError(f"{where}: register() takes the stage class, not an instance")
-    name = getattr(cls, "name", None)
-    if not isinstance(name, str) or not name.isidentifier():
-        raise PluginError(f"{where}: class attribute 'name' must be an identifier string")
-    config = getattr(cls, "Config", None)
-    if not (isinstance(config, type) and issubclass(config, BaseModel)):
-        raise PluginError(f"{where}: class attribute 'Config' must be a pydantic model class")
-    if "type" in config.model_fields:
-        raise PluginError(f"{where}: its Config must not define 'type' (tauframe adds it)")
-    missing = [m for m in _PROTOCOL_METHODS[kind] if not callable(getattr(cls, m, None))]
-    if missing:
-        raise PluginError(f"{where}: missing method(s) {', '.join(missing)} of a {kind}")
+    problem = class_problem(kind, cls)
+    if problem is not None:
+        where = f"plugin {plugin!r} registered {kind} {getattr(cls, '__name__', cls)!r}"
+        raise PluginError(f"{where}: {problem}")
 
 
 def build_registry(pm: pluggy.PluginManager) -> Registry:

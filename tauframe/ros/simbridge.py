@@ -16,58 +16,40 @@ frame, so a slow perception step slows the simulation instead of changing it.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-import signal
 import sys
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ValidationError
 
-from tauframe.cli import add_set_option
 from tauframe.core.stages import Platform
 from tauframe.core.types import Command, Frame
 from tauframe.errors import ConfigError, UserError
 from tauframe.ros.convert import camera_from_base, quaternion_from_yaw, s_to_stamp
 from tauframe.ros.settings import Wire
 
-
-def add_parser(sub: Any) -> None:
-    sp = sub.add_parser(
-        "sim-bridge",
-        help="run the config's simulated robot (platform.sim) as a ROS 2 robot over DDS",
-    )
-    sp.add_argument("config", help="pipeline YAML whose platform is a ROS 2 robot (jackal)")
-    add_set_option(sp, "platform.domain_id=42")
-    sp.add_argument("--out", help="also write the episode metrics to this JSON file")
-    sp.add_argument(
-        "--realtime",
-        action="store_true",
-        help="publish at the simulator's frame rate and apply the latest command,"
-        " instead of waiting for the command answering each frame",
-    )
-    sp.add_argument(
-        "--step-timeout",
-        type=float,
-        default=2.0,
-        metavar="S",
-        help="lockstep: apply zero velocity when no command came within S seconds",
-    )
-    sp.add_argument(
-        "--connect-timeout",
-        type=float,
-        default=30.0,
-        metavar="S",
-        help="give up when no robot subscribes to the camera topic within S seconds",
-    )
-    sp.add_argument("--quiet", action="store_true", help="do not print the metrics")
-    sp.set_defaults(handler=cmd_sim_bridge)
+if TYPE_CHECKING:
+    from tauframe.config.settings import PipelineConfig
+    from tauframe.extend.registry import Registry
 
 
-def sim_platform(config: Any, registry: Any, source: str) -> tuple[Wire, Platform]:
+@dataclass(frozen=True)
+class BridgeOptions:
+    """``tauframe sim-bridge``'s options besides the config (same defaults)."""
+
+    out: Path | None = None  # also write the episode metrics to this JSON file
+    realtime: bool = False  # the simulator's frame rate, not lockstep
+    step_timeout_s: float = 2.0  # lockstep: zero velocity without a command within this
+    connect_timeout_s: float = 30.0  # give up without a robot on the camera topic
+    quiet: bool = False  # do not print the metrics
+
+
+def sim_platform(config: PipelineConfig, registry: Registry, source: str) -> tuple[Wire, Platform]:
     """The wire settings and the simulated platform of a robot config."""
     from tauframe.config.model import format_errors, tagged_config
 
@@ -280,35 +262,36 @@ def camera_mismatch(wire: Any, frame: Frame) -> str | None:
     )
 
 
-def cmd_sim_bridge(args: argparse.Namespace) -> int:
-    from tauframe.cli.commands import load_registry, raise_interrupt
+def sim_bridge_command(config_path: Path, sets: Sequence[str], opts: BridgeOptions) -> int:
+    """``tauframe sim-bridge``: 0 at the episode's end, 3 when the robot stopped
+    answering, 130 when interrupted."""
     from tauframe.config.model import load
+    from tauframe.extend import manager
+    from tauframe.session import sigterm_as_interrupt
 
-    registry = load_registry()
-    source = str(args.config)
-    config = load(Path(args.config), registry, args.sets)
+    registry = manager.load_registry()
+    source = str(config_path)
+    config = load(config_path, registry, sets)
     wire, platform = sim_platform(config, registry, source)
-    if args.step_timeout <= 0 or args.connect_timeout <= 0:
+    if opts.step_timeout_s <= 0 or opts.connect_timeout_s <= 0:
         raise UserError("--step-timeout and --connect-timeout must be > 0")
     bridge = Bridge(
         wire,
         platform,
-        lockstep=not args.realtime,
-        step_timeout_s=args.step_timeout,
-        connect_timeout_s=args.connect_timeout,
+        lockstep=not opts.realtime,
+        step_timeout_s=opts.step_timeout_s,
+        connect_timeout_s=opts.connect_timeout_s,
     )
-    previous = signal.signal(signal.SIGTERM, raise_interrupt)
     try:
-        metrics = bridge.run()
+        with sigterm_as_interrupt():
+            metrics = bridge.run()
     except KeyboardInterrupt:
         print("sim-bridge: interrupted", file=sys.stderr)
         return 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     text = json.dumps(metrics, indent=2, default=str)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
-    if not args.quiet:
+    if opts.out is not None:
+        opts.out.write_text(text + "\n")
+    if not opts.quiet:
         print(text)
     if bridge.robot_lost:
         print(

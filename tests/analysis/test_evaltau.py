@@ -138,7 +138,7 @@ def cached(*args: str) -> dict[str, Any]:
     """One evaluation per argument list (the turning sequence takes ~2 s)."""
     from tauframe.analysis.evaltau import evaluate, perception_config
     from tauframe.analysis.groundtruth import load_sequence
-    from tauframe.cli.commands import load_registry
+    from tauframe.extend.manager import load_registry
 
     path = Path(args[0])
     opts = dict(zip(args[1::2], args[2::2], strict=True))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import csv
 import importlib
 import json
@@ -17,8 +18,9 @@ import yaml
 from support.distributions import fake_distribution
 
 from tauframe import __version__
-from tauframe.cli import commands, main
+from tauframe.cli import main
 from tauframe.config.model import load
+from tauframe.extend import manager
 from tauframe.extend.hookspecs import hookimpl
 from tauframe.extend.manager import build_plugin_manager
 from tauframe.extend.registry import Registry, build_registry
@@ -110,7 +112,7 @@ def test_cli_main_unknown_type_suggests_with_one_or_several_detectors(
     else:
         registry = build_registry(build_plugin_manager(plugins=[("acme-dense", DensePlugin())]))
     assert (len(registry.names("detector")) > 1) == (detectors == "several")
-    monkeypatch.setattr(commands, "load_registry", lambda: registry)
+    monkeypatch.setattr(manager, "load_registry", lambda: registry)
     assert main(["validate", str(orbb)]) == 2
     (line,) = capsys.readouterr().err.splitlines()
     assert "detector.type: unknown type 'orbb'; did you mean 'orb'?" in line
@@ -307,3 +309,63 @@ def test_cli_schema_prints_the_json_schema(capsys: pytest.CaptureFixture[str]) -
     schema = json.loads(capsys.readouterr().out)
     assert schema["title"] == "Pipeline"
     assert "platform" in schema["required"]
+
+
+HEAVY = ("cv2", "numpy", "pydantic")
+
+LIGHT_PROBE = """
+import sys
+from tauframe.cli import main
+try:
+    main(sys.argv[1:])
+except SystemExit:
+    pass
+print(",".join(m for m in {heavy!r} if m in sys.modules))
+"""
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["run", "--help"]])
+def test_cli_help_and_version_import_no_numpy_opencv_or_pydantic(argv: list[str]) -> None:
+    """Commands are imported lazily: asking for help must not cost numpy, OpenCV and
+    pydantic (0.5-0.8 s), so it is checked in a fresh interpreter."""
+    done = subprocess.run(
+        [sys.executable, "-c", LIGHT_PROBE.format(heavy=HEAVY), *argv],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 0, done.stderr
+    *_, loaded = done.stdout.splitlines() or [""]
+    assert loaded == "", f"tauframe {' '.join(argv)} imported {loaded}"
+
+
+def test_cli_version_is_the_installed_distributions() -> None:
+    """One version: pyproject.toml reads it from tauframe.__version__."""
+    from importlib import metadata
+
+    assert metadata.version("tauframe") == __version__
+    done = cli("--version")
+    assert done.returncode == 0 and done.stdout == f"tauframe {__version__}\n"
+
+
+def test_cli_every_command_registers_a_handler() -> None:
+    """One way to register a command: each module's add_parser sets its handler."""
+    from tauframe.cli import COMMANDS, build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert len(sub.choices) == len(COMMANDS)
+    for name, command in sub.choices.items():
+        assert callable(command.get_default("handler")), name
+
+
+def test_cli_logic_modules_take_typed_arguments_not_a_namespace() -> None:
+    """Parsing lives in tauframe/cli only: the logic takes paths, numbers and option
+    dataclasses, so it can be called (and tested) without a command line."""
+    package = ROOT / "tauframe"
+    parsing = [
+        str(path.relative_to(ROOT))
+        for path in sorted(package.rglob("*.py"))
+        if package / "cli" not in path.parents and "argparse" in path.read_text()
+    ]
+    assert parsing == []

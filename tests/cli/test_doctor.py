@@ -13,8 +13,9 @@ from pathlib import Path
 import pytest
 
 from tauframe import __version__, doctor
-from tauframe.cli import commands, main
+from tauframe.cli import main
 from tauframe.errors import PluginError
+from tauframe.extend import manager
 
 TAUFRAME = str(Path(sys.executable).with_name("tauframe"))
 QUICK_EGL = 'print(\'{"note": "stub"}\')'  # where the real probe is not the point
@@ -118,7 +119,7 @@ def test_doctor_broken_plugin_is_an_error(
     def broken() -> None:
         raise PluginError("plugin 'acme': register_detectors raised ValueError: boom")
 
-    monkeypatch.setattr(commands, "load_registry", broken)
+    monkeypatch.setattr(manager, "load_registry", broken)
     monkeypatch.setattr(doctor, "OPTIONAL", [])
     monkeypatch.setattr(doctor, "EGL_PROBE", QUICK_EGL)
     assert main(["doctor", "--json"]) == 1

@@ -4,7 +4,6 @@ their time ratio an overhead. Speeds are measured by the bench, not asserted her
 
 from __future__ import annotations
 
-import argparse
 import json
 import re
 from pathlib import Path
@@ -15,16 +14,17 @@ from pydantic import BaseModel
 from tauframe.plugins.detectors import grid
 from tauframe.plugins.tau.magnitude import MagnitudeConfig, MagnitudeTau
 
-from tauframe.cli import _parser, main
-from tauframe.experiments.bench import run_bench
+from tauframe.cli import build_parser, main
+from tauframe.cli.bench import options
+from tauframe.experiments.bench import BenchOptions, run_bench
 from tauframe.extend.manager import build_plugin_manager
 from tauframe.extend.registry import build_registry
 
 SMALL = ["--size", "160x120", "--frames", "12", "--features", "80", "--repeat", "1"]
 
 
-def bench_args(*extra: str) -> argparse.Namespace:
-    return _parser().parse_args(["bench", *SMALL, *extra])
+def bench_args(*extra: str) -> BenchOptions:
+    return options(build_parser().parse_args(["bench", *SMALL, *extra]))
 
 
 def test_bench_json_report(capsys: pytest.CaptureFixture[str]) -> None:

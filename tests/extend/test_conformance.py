@@ -3,31 +3,58 @@ and the checks themselves against stages that break each promise."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from pathlib import Path
 from typing import Any, ClassVar
 
+import cv2
 import numpy as np
 import pytest
 from pydantic import BaseModel, ConfigDict
 from tauframe.plugins.detectors.fast import FastConfig, FastDetector
 from tauframe.plugins.detectors.grid import GridPoints
 from tauframe.plugins.flow.pyrlk import PyrLK, PyrLKConfig
+from tauframe.plugins.platforms.replay import ReplayConfig, ReplayPlatform
+from tauframe.plugins.platforms.synthetic import SyntheticConfig, SyntheticPlatform
 
-from tauframe.core.types import BoolArray, Command, FloatArray, Image, Roi
+from tauframe.core.synthetic import make_texture
+from tauframe.core.types import BoolArray, Command, FloatArray, Frame, Image, Roi
 from tauframe.extend.manager import build_plugin_manager
 from tauframe.extend.registry import Registry, build_registry
-from tauframe.testing import check_stage, needs_config
+from tauframe.testing import check_class, check_platform, check_stage, needs_config
 
 # the same source as the `registry` fixture, read at collection time to name each case
 _STAGES = sorted((s.kind, s.name) for s in build_registry(build_plugin_manager()))
+#: platforms opened with their defaults here; the others need files (replay, rosbag:
+#: their runs are below and in test_ros_rosbag), a simulator (pybullet: below, `sim`)
+#: or a robot (jackal), so this test checks their classes only
+OPEN_WITH_DEFAULTS = {"synthetic"}
 
 
 @pytest.mark.parametrize(("kind", "name"), _STAGES, ids=[f"{k}:{n}" for k, n in _STAGES])
 def test_conformance_registered_stage(registry: Registry, kind: str, name: str) -> None:
     cls = registry.get(kind, name).cls
-    missing = needs_config(cls) if kind != "platform" else []
+    if kind == "platform" and name not in OPEN_WITH_DEFAULTS:
+        check_class(kind, cls)
+        return
+    missing = needs_config(cls)
     if missing:
         pytest.skip(f"Config requires {', '.join(missing)}: give {name} an example_config")
     check_stage(kind, cls)
+
+
+def test_conformance_replay_short_run(tmp_path: Path) -> None:
+    for k in range(4):
+        cv2.imwrite(str(tmp_path / f"{k:04d}.png"), make_texture(64, 48, k))
+    check_platform(ReplayPlatform, ReplayConfig(path=str(tmp_path)))
+
+
+@pytest.mark.sim
+def test_conformance_pybullet_short_run() -> None:
+    pytest.importorskip("pybullet")
+    from tauframe.plugins.platforms.pybullet_sim.platform import PybulletConfig, PybulletPlatform
+
+    check_platform(PybulletPlatform, PybulletConfig(max_time_s=1.0), frames=2)
 
 
 def test_conformance_grid_detector() -> None:
@@ -146,6 +173,43 @@ class NanController:
         return Command(0.5, u)
 
 
+TINY = SyntheticConfig(frames=6, width=64, height=48)
+
+
+class Backwards(SyntheticPlatform):
+    name: ClassVar[str] = "backwards"
+    example_config: ClassVar[dict[str, Any]] = TINY.model_dump()
+
+    def frames(self) -> Iterator[Frame]:
+        for f in super().frames():
+            yield Frame(f.index, -f.t, f.image, f.camera)
+
+
+class Colour(SyntheticPlatform):
+    name: ClassVar[str] = "colour"
+    example_config: ClassVar[dict[str, Any]] = TINY.model_dump()
+
+    def frames(self) -> Iterator[Frame]:
+        for f in super().frames():
+            yield Frame(f.index, f.t, np.dstack([f.image] * 3), f.camera)
+
+
+class Swallowing(SyntheticPlatform):
+    name: ClassVar[str] = "swallowing"
+    example_config: ClassVar[dict[str, Any]] = TINY.model_dump()
+
+    def __exit__(self, *exc_info: object) -> bool:
+        return True
+
+
+class Empty(SyntheticPlatform):
+    name: ClassVar[str] = "empty"
+    example_config: ClassVar[dict[str, Any]] = TINY.model_dump()
+
+    def frames(self) -> Iterator[Frame]:
+        return iter(())
+
+
 BROKEN = [
     ("detector", NoMask, r"put \d+ of \d+ points where the mask is 0"),
     ("detector", Outside, r"points outside the 320x240 image"),
@@ -158,6 +222,10 @@ BROKEN = [
     ("tau", Negative, r"non-finite or non-positive tau"),
     ("rois", Overlapping, r"duplicate names \['a', 'a'\]"),
     ("controller", NanController, r"with all-None readings \(sense\) gave v=0.5, u=nan"),
+    ("platform", Backwards, r"frame 1: time -0.0333\d* does not follow the last one's -0.0"),
+    ("platform", Colour, r"frame 0: image is uint8 \(48, 64, 3\); expected a 2-D uint8"),
+    ("platform", Swallowing, r"__exit__ swallowed an error raised in the run"),
+    ("platform", Empty, r"frames\(\) yielded no frame"),
 ]
 
 
@@ -195,3 +263,21 @@ def test_conformance_uses_example_config_for_required_fields() -> None:
     assert needs_config(Columns) == []
     check_stage("rois", Columns)
     assert needs_config(Required) == ["threshold"]
+
+
+class Closing(SyntheticPlatform):
+    """Counts how often it was left, and how (to see __exit__ runs on a failed run)."""
+
+    name: ClassVar[str] = "closing"
+    example_config: ClassVar[dict[str, Any]] = TINY.model_dump()
+    exits: ClassVar[list[type[BaseException] | None]] = []
+
+    def __exit__(self, exc_type: type[BaseException] | None, *rest: object) -> None:
+        Closing.exits.append(exc_type)
+
+
+def test_conformance_platform_run_leaves_the_platform_even_on_error() -> None:
+    Closing.exits.clear()
+    check_stage("platform", Closing)
+    assert len(Closing.exits) == 2 and Closing.exits[0] is None
+    assert Closing.exits[1] is not None and Closing.exits[1].__name__ == "_Probe"

@@ -9,8 +9,10 @@ import pytest
 from pydantic import BaseModel, ConfigDict
 
 import tauframe
-from tauframe.core.stages import KINDS
+from tauframe.config.model import validate
+from tauframe.core.stages import KINDS, STAGE_KINDS
 from tauframe.errors import PluginError
+from tauframe.extend import hookspecs
 from tauframe.extend.hookspecs import HOOK_KINDS, hookimpl
 from tauframe.extend.manager import build_plugin_manager
 from tauframe.extend.registry import Registry, build_registry, suggest
@@ -66,7 +68,19 @@ def test_registry_builtins_come_through_the_tauframe_distribution(registry: Regi
 
 
 def test_registry_every_kind_has_a_hook() -> None:
+    """The hookspecs are written out for plugin authors; each row of the table of
+    kinds must have its own, taking ``register``, and there must be no other."""
     assert sorted(HOOK_KINDS.values()) == sorted(KINDS)
+    specs = {
+        name
+        for name, fn in vars(hookspecs).items()
+        if callable(fn) and hasattr(fn, "tauframe_spec")
+    }
+    assert specs == {row.hook for row in STAGE_KINDS}
+    for row in STAGE_KINDS:
+        fn = getattr(hookspecs, row.hook)
+        assert fn.__code__.co_varnames[: fn.__code__.co_argcount] == ("register",), row
+        assert f"kind ``{row.kind}``" in (fn.__doc__ or ""), row
 
 
 def test_registry_stage_class_carries_its_name_and_config(registry: Registry) -> None:
@@ -102,6 +116,14 @@ class WithType(BaseModel):
     type: str = "x"
 
 
+class Loose(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+
+class Thawed(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
 @pytest.mark.parametrize(
     ("cls", "message"),
     [
@@ -112,6 +134,8 @@ class WithType(BaseModel):
         (_stage(Config=dict), "class attribute 'Config' must be a pydantic model class"),
         (_stage(Config=Empty()), "class attribute 'Config' must be a pydantic model class"),
         (_stage(Config=WithType), "must not define 'type'"),
+        (_stage(Config=Loose), r'its Config needs model_config extra="forbid"'),
+        (_stage(Config=Thawed), r"its Config needs model_config frozen=True"),
         (_stage(detect=None), r"missing method\(s\) detect of a detector"),
         (_stage(detect=3), r"missing method\(s\) detect of a detector"),
         (FakeOrb(Empty()), "takes the stage class, not an instance"),
@@ -171,3 +195,12 @@ def test_registry_iterates_sorted_and_attributes_unpackaged_plugins() -> None:
     assert reg.get("flow", "pyrlk").provider == (
         "plugin 'b-flow' (not from an installed distribution)"
     )
+
+
+def test_registry_build_makes_the_stage_a_section_names(registry: Registry) -> None:
+    config = validate({"platform": {"type": "synthetic"}}, registry, "test")
+    detector = registry.build("detector", config.detector)
+    assert type(detector) is registry.get("detector", "orb").cls
+    assert detector.config == config.detector
+    with pytest.raises(KeyError, match="unknown rois 'orb'"):
+        registry.build("rois", config.detector)

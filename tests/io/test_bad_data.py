@@ -186,8 +186,8 @@ def test_bad_config_through_a_real_process_is_one_line(tmp_path: Path) -> None:
 def test_bad_config_many_problems_are_capped(tmp_path: Path) -> None:
     regions = "".join(f"    - {{name: r{i}, x0: 0.5, y0: 0, x1: 0.1, y1: 1}}\n" for i in range(60))
     path = write_config(tmp_path, EXPLICIT + regions)
-    from tauframe.cli.commands import load_registry
     from tauframe.config.model import load
+    from tauframe.extend.manager import load_registry
 
     with pytest.raises(ConfigError, match="and 40 more problems") as exc:
         load(path, load_registry())

@@ -26,7 +26,7 @@ from tauframe.io.runlog import RunLog
 SCRIPT = """
 import os, sys, time
 from tauframe import cli
-from tauframe.cli import commands
+from tauframe.extend import manager
 from tauframe.extend.hookspecs import hookimpl
 from tauframe.extend.manager import build_plugin_manager
 from tauframe.plugins.platforms.synthetic import SyntheticPlatform
@@ -63,7 +63,7 @@ class Plugin:
     def register_platforms(self, register):
         register(Slow)
 
-commands.load_registry = lambda: build_registry(build_plugin_manager(plugins=[("slow", Plugin())]))
+manager.load_registry = lambda: build_registry(build_plugin_manager(plugins=[("slow", Plugin())]))
 sys.exit(cli.main(sys.argv[1:]))
 """
 

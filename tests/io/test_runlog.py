@@ -136,7 +136,7 @@ def test_runlog_rows_reach_the_file_at_each_flush(
 SLOW_RUN = """
 import sys, time
 from tauframe import cli
-from tauframe.cli import commands
+from tauframe.extend import manager
 from tauframe.extend.hookspecs import hookimpl
 from tauframe.extend.manager import build_plugin_manager
 from tauframe.plugins.platforms.synthetic import SyntheticPlatform
@@ -155,7 +155,7 @@ class Plugin:
     def register_platforms(self, register):
         register(Slow)
 
-commands.load_registry = lambda: build_registry(build_plugin_manager(plugins=[("slow", Plugin())]))
+manager.load_registry = lambda: build_registry(build_plugin_manager(plugins=[("slow", Plugin())]))
 sys.exit(cli.main(sys.argv[1:]))
 """
 

@@ -18,7 +18,7 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import BaseModel
 
-from tauframe.core.types import CameraModel, Command, Frame, Truth
+from tauframe.core.types import CameraModel, Command, Frame, Truth, camera_for, size_change
 from tauframe.errors import DataError
 from tauframe.ros.convert import OdomSample, OmegaWindow, camera_from_base, grey_of
 
@@ -131,17 +131,10 @@ class JackalPlatform:
         )
 
     def _camera(self, camera: CameraModel | None, w: int, h: int, index: int) -> CameraModel:
-        if camera is not None:
-            if (w, h) != (camera.width, camera.height):
-                raise DataError(
-                    f"{self.config.topics.image}: frame {index}: size {w}x{h} differs from"
-                    f" the first frame's {camera.width}x{camera.height}"
-                )
-            return camera
-        k = self.config.camera
-        if k is not None:
-            return CameraModel(k.fx, k.fy, k.cx, k.cy, w, h)
-        return CameraModel.from_hfov(w, h, math.radians(self.config.hfov_deg))
+        problem = size_change(camera, w, h)
+        if problem is not None:
+            raise DataError(f"{self.config.topics.image}: frame {index}: {problem}")
+        return camera or camera_for(self.config.camera, self.config.hfov_deg, w, h)
 
     def _state(self) -> tuple[np.ndarray | None, Truth | None]:
         """Drain odometry and IMU queued since the last frame."""

@@ -270,3 +270,14 @@ def test_rosbag_colour_frames_turn_grey(images: list[np.ndarray], tmp_path: Path
     (frame,) = list(_platform(bag).frames())
     assert np.array_equal(frame.image, cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY))
     assert math.isclose(frame.camera.fx, 160 / math.tan(math.radians(30)))
+
+
+def test_rosbag_passes_the_platform_conformance_run(
+    images: list[np.ndarray], tmp_path: Path
+) -> None:
+    from tauframe.plugins.platforms.rosbag import RosbagConfig, RosbagPlatform
+
+    from tauframe.testing import check_platform
+
+    bag = write_bag(tmp_path / "bag", "mcap", raw_frames(images))
+    check_platform(RosbagPlatform, RosbagConfig(path=str(bag)))

@@ -171,7 +171,8 @@ def test_sim_short_corridor_episode_makes_progress(registry: Registry, tmp_path:
     out = tmp_path / "run"
     log = RunLog(out, dump(config), config.rois, config.run.flush_s)
     pipeline.run(log)
-    summary = log.close(dict(pipeline.facts()), dict(pipeline.platform.metrics()), config.seed)
+    platform = pipeline.platform
+    summary = log.close(dict(platform.facts()), dict(platform.metrics()), config.seed)
     assert summary["success"] and not summary["collided"], summary
     assert summary["path_length_m"] > 3.9
     assert summary["min_wall_distance_m"] > 1.0

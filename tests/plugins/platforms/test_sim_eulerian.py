@@ -69,7 +69,7 @@ def test_eulerian_closed_loop_is_exact(registry: Registry, tmp_path: Path) -> No
     pipeline = Pipeline(config, registry)
     log = RunLog(tmp_path / "run", dump(config), config.rois, config.run.flush_s)
     pipeline.run(log)
-    summary = log.close(dict(pipeline.facts()), dict(pipeline.platform.metrics()), 0)
+    summary = log.close(dict(pipeline.platform.facts()), dict(pipeline.platform.metrics()), 0)
     assert summary["success"], summary
     assert summary["tau_rel_error_median"] == pytest.approx(0.0, abs=1e-9)
     assert summary["platform"]["type"] == "pybullet"

@@ -1,0 +1,41 @@
+"""``tauframe sweep FILE``: parsing only; the sweep is :mod:`tauframe.experiments.sweep`."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from tauframe.cli.options import add_set_option
+
+
+def add_parser(sub: Any) -> None:
+    sp = sub.add_parser(
+        "sweep", help="run a config over variants, worlds and seeds, in parallel, resumably"
+    )
+    sp.add_argument("sweep", help="sweep YAML file (base config, grid/zip/variants, seeds)")
+    sp.add_argument("--out", help="sweep directory (default runs/sweeps/<sweep name>)")
+    sp.add_argument("--workers", type=int, metavar="N", help="parallel runs (default: cores)")
+    sp.add_argument("--executor", choices=("local", "ray"), default="local")
+    sp.add_argument(
+        "--address", help="ray: cluster address (default $RAY_ADDRESS, else a local instance)"
+    )
+    add_set_option(sp, "platform.max_time_s=20")  # every run, before the variants' own
+    sp.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
+    sp.add_argument("--quiet", action="store_true", help="no progress, no table")
+    sp.set_defaults(handler=handle)
+
+
+def handle(args: argparse.Namespace) -> int:
+    from tauframe.experiments.sweep import SweepOptions, sweep_command
+
+    options = SweepOptions(
+        out=Path(args.out) if args.out else None,
+        workers=args.workers,
+        executor=args.executor,
+        address=args.address,
+        sets=tuple(args.sets),
+        dry_run=args.dry_run,
+        quiet=args.quiet,
+    )
+    return sweep_command(Path(args.sweep), options)
