@@ -369,3 +369,16 @@ def test_cli_logic_modules_take_typed_arguments_not_a_namespace() -> None:
         if package / "cli" not in path.parents and "argparse" in path.read_text()
     ]
     assert parsing == []
+
+
+def test_cli_closed_pipe_is_not_a_bug() -> None:
+    """`tauframe schema | head` closes the pipe early: exit 0, no traceback. The schema
+    (about 90 kB) is larger than a pipe's buffer, so the write really hits the closed end."""
+    tauframe = str(Path(sys.executable).with_name("tauframe"))
+    proc = subprocess.Popen([tauframe, "schema"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    assert proc.stdout.read(10)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 0, err
+    assert "Traceback" not in err and "internal error" not in err
