@@ -58,6 +58,7 @@ def run_session(
     progress: str | None = None,
     keep_errors: bool = False,
     handle_sigterm: bool = False,
+    label: str = "run directory",
 ) -> dict[str, Any]:
     """Run a built :class:`~tauframe.core.pipeline.Pipeline` into the run directory
     ``out`` and return its summary (what summary.json holds).
@@ -68,17 +69,20 @@ def run_session(
     ends the run as ``interrupted``. A failure is recorded in the summary and raised,
     or, with ``keep_errors``, written to ``error.txt`` and only recorded, so that a
     sweep's other runs go on. ``progress`` labels a progress bar drawn on stderr.
+    ``label`` names ``out`` in the one-line error when it cannot be written.
     """
     import traceback
     from contextlib import ExitStack
 
     from tauframe.io.runlog import RunLog
+    from tauframe.io.writable import writing
 
     config = pipeline.config
-    log = RunLog(out, config_yaml, config.rois, config.run.flush_s)
+    with writing(label, out):  # /proc, a file in the way, read-only, immutable
+        log = RunLog(out, config_yaml, config.rois, config.run.flush_s)
     every: list[Sink] = [log, *sinks]
     max_frames = config.run.max_frames
-    interrupted, error = False, None
+    interrupted, error, stage = False, None, None
 
     def listener(result: Any) -> None:
         for sink in every:
@@ -95,6 +99,9 @@ def run_session(
         interrupted = True
     except Exception as exc:
         error = f"{type(exc).__name__}: {exc}"
+        stage = None if isinstance(exc, UserError) else stage_of(exc, pipeline)
+        if stage is not None:  # a bug in a plugin's stage: the CLI and the summary name it
+            exc.tauframe_stage = stage  # type: ignore[attr-defined]
         if not keep_errors:
             raise
         (out / "error.txt").write_text(traceback.format_exc())
@@ -104,8 +111,32 @@ def run_session(
             if close is not None:
                 close()
         facts, metrics = dict(pipeline.platform.facts()), dict(pipeline.platform.metrics())
-        summary: dict[str, Any] = log.close(facts, metrics, config.seed, interrupted, error)
+        summary: dict[str, Any] = log.close(
+            facts, metrics, config.seed, interrupted, error, error_stage=stage
+        )
     return summary
+
+
+def stage_of(exc: BaseException, pipeline: Pipeline) -> str | None:
+    """The stage an exception came from: the innermost frame of its traceback that is
+    a method of a registered stage class or in the module defining one, as
+    ``<kind> '<name>' of <distribution> <version> (plugin '<plugin>')``."""
+    registry = getattr(pipeline, "registry", None)
+    if registry is None:
+        return None
+    infos = list(registry)
+    found = None
+    tb = exc.__traceback__
+    while tb is not None:
+        frame = tb.tb_frame
+        owner = frame.f_locals.get("self")
+        module = frame.f_globals.get("__name__")
+        for info in infos:
+            if isinstance(owner, info.cls) or module == info.cls.__module__:
+                found = info
+                break
+        tb = tb.tb_next
+    return None if found is None else f"{found.kind} {found.name!r} of {found.provider}"
 
 
 def _progress_bar(stack: Any, label: str, platform: Any, max_frames: int | None) -> Sink:
@@ -182,7 +213,7 @@ def run_config(config_path: Path, sets: Sequence[str], options: RunOptions) -> i
     if options.video is not None:  # checked before anything is written
         from tauframe.io.video import VideoWriter
 
-        video = VideoWriter(options.video)
+        video = VideoWriter(options.video, force=options.force)
     pipeline = Pipeline(config, registry, str(config_path))
     if options.record is not None:  # checked (and opened) before the run directory is written
         from tauframe.io.record import Recorder
@@ -198,11 +229,22 @@ def run_config(config_path: Path, sets: Sequence[str], options: RunOptions) -> i
         sinks=sinks,
         progress=config_path.stem if show else None,
         handle_sigterm=True,
+        label="run directory" if options.out is None else "--out",
     )
     if options.plots and summary["frames"] > 0:
         from tauframe.analysis.plots import plot_run
+        from tauframe.io.runlog import update_summary
 
-        plot_run(out)
+        try:
+            plot_run(out)
+        except KeyboardInterrupt:  # the run is whole; only its plots are not
+            update_summary(out, plots_interrupted=True)
+            print(
+                f"tauframe: interrupted while plotting; the run is complete, the plots are"
+                f" not (summary.json: plots_interrupted); `tauframe report {out}` draws them",
+                file=sys.stderr,
+            )
+            return 130
     if not options.quiet:
         print_summary(summary, out)
     return 130 if summary["interrupted"] else 0

@@ -27,7 +27,7 @@ _KINDS = {
 class FastConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    fast_threshold: int = Field(20, ge=1, description="FAST intensity threshold (as orb)")
+    fast_threshold: int = Field(20, ge=1, le=255, description="FAST intensity threshold (as orb)")
     nonmax_suppression: bool = Field(True, description="keep only local maxima")
     neighbourhood: Literal["5_8", "7_12", "9_16"] = Field("9_16", description="FAST circle")
 

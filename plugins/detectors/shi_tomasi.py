@@ -26,7 +26,7 @@ class ShiTomasiConfig(BaseModel):
         0.01, gt=0.0, lt=1.0, description="fraction of the best corner's score to accept"
     )
     min_distance_px: float = Field(7.0, ge=0.0, description="between new corners")
-    block_size: int = Field(3, ge=1, description="covariance window, px")
+    block_size: int = Field(3, ge=1, le=255, description="covariance window, px")
     use_harris: bool = Field(False, description="Harris score instead of min eigenvalue")
     harris_k: float = Field(0.04, gt=0.0, description="Harris free parameter")
 

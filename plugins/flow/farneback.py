@@ -24,9 +24,9 @@ class FarnebackConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     pyr_scale: float = Field(0.5, gt=0.0, lt=1.0, description="pyramid scale per level")
-    max_level: int = Field(2, ge=0, description="pyramid levels above the base")
-    win_size: int = Field(15, ge=3, description="averaging window, px")
-    max_iter: int = Field(3, ge=1, description="iterations per pyramid level")
+    max_level: int = Field(2, ge=0, le=16, description="pyramid levels above the base")
+    win_size: int = Field(15, ge=3, le=255, description="averaging window, px")
+    max_iter: int = Field(3, ge=1, le=100, description="iterations per pyramid level")
     poly_n: Literal[5, 7] = Field(5, description="pixel neighbourhood of the polynomial fit")
     poly_sigma: float = Field(1.2, gt=0.0, description="Gaussian of the polynomial fit")
     gaussian: bool = Field(False, description="Gaussian instead of box averaging window")

@@ -21,9 +21,9 @@ from tauframe.extend.hookspecs import Register, hookimpl
 class PyrLKConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    win_size: int = Field(21, ge=3, description="square search window, px")
-    max_level: int = Field(3, ge=0, description="pyramid levels above the base")
-    max_iter: int = Field(30, ge=1, description="iterations per pyramid level at most")
+    win_size: int = Field(21, ge=3, le=255, description="square search window, px")
+    max_level: int = Field(3, ge=0, le=16, description="pyramid levels above the base")
+    max_iter: int = Field(30, ge=1, le=10_000, description="iterations per pyramid level at most")
     epsilon: float = Field(0.01, gt=0.0, description="stop when an update is below this, px")
     fb_max_px: float | None = Field(
         1.0, gt=0.0, description="forward-backward error limit; null disables the check"

@@ -1,4 +1,5 @@
-"""Replay of recorded frames (open loop): image folders, videos, KITTI-style folders.
+"""Replay of recorded frames (open loop): image folders, videos, KITTI-style folders,
+TUM RGB-D and EuRoC/ASL folders (:mod:`.datasets`).
 
 It yields the recorded frames with their timestamps and whatever ground truth came
 with them, and records the commands the pipeline would have sent. A KITTI folder
@@ -46,17 +47,22 @@ from tauframe.extend.hookspecs import Register, hookimpl
 from tauframe.io.datafiles import (
     IMAGE_SUFFIXES,
     natural_key,
-    read_numbers,
+    read_calib,
+    read_image,
     read_poses,
     read_times,
+    unreadable,
 )
+
+from .avi_index import AviIndex, read_avi_index
+from .datasets import DatasetReplay, detect, open_euroc, open_tum
 
 
 class ReplayConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     path: str = Field(description="image folder, video file or KITTI-style folder")
-    source: Literal["auto", "images", "video", "kitti"] = "auto"
+    source: Literal["auto", "images", "video", "kitti", "tum", "euroc"] = "auto"
     fps: float = Field(10.0, gt=0.0, description="frame rate when there are no timestamps")
     timestamps: str | None = Field(None, description="file with one time in seconds per line")
     start: int = Field(0, ge=0)
@@ -64,7 +70,11 @@ class ReplayConfig(BaseModel):
     stride: int = Field(1, ge=1)
     camera: Intrinsics | None = None
     hfov_deg: float = Field(60.0, gt=0, lt=180, description="used without intrinsics")
-    omega_from_poses: bool = Field(True, description="KITTI: angular velocity from poses")
+    omega_from_poses: bool = Field(True, description="angular velocity from poses (EuRoC: gyro)")
+    distortion: list[float] | None = Field(
+        None, description="OpenCV k1 k2 p1 p2 [k3]; default: the recording's (EuRoC, TUM)"
+    )
+    undistort: bool = Field(True, description="remap images to the pinhole camera if distorted")
     on_bad_frame: Literal["error", "skip"] = Field(
         "error", description="unreadable, resized or out-of-order frames: stop, or skip them"
     )
@@ -99,6 +109,7 @@ class ReplayPlatform(OpenLoopPlatform):
         self._poses: FloatArray | None = None
         self._times: FloatArray | None = None
         self._K: Intrinsics | None = None  # from calib.txt
+        self._rec: DatasetReplay | None = None  # a TUM or EuRoC folder
         self.total_frames: int | None = None
         if self.source == "video":
             if not self.path.is_file():
@@ -125,11 +136,17 @@ class ReplayPlatform(OpenLoopPlatform):
             return self.config.source
         if self.path.is_file():
             return "video"
+        dataset = detect(self.path)
+        if dataset is not None:
+            return dataset
         if (self.path / "image_0").is_dir() or (self.path / "poses.txt").is_file():
             return "kitti"
         return "images"
 
     def _open_folder(self) -> None:
+        if self.source in ("tum", "euroc"):
+            self._open_dataset()
+            return
         folder = self.path / "image_0" if (self.path / "image_0").is_dir() else self.path
         if not folder.is_dir():
             raise DataError(f"platform.path: {folder}: not a folder of images")
@@ -153,15 +170,7 @@ class ReplayPlatform(OpenLoopPlatform):
                 self._check_count(poses_file, len(self._poses))
             calib = self.path / "calib.txt"
             if calib.is_file() and self.config.camera is None:
-                P = read_numbers(calib, None)
-                if P.shape[1] < 12:
-                    raise DataError(
-                        f"{calib}: expected a 3x4 projection matrix (12 numbers) per line"
-                    )
-                P0 = P[0, :12].reshape(3, 4)
-                fx, fy, cx, cy = (float(v) for v in (P0[0, 0], P0[1, 1], P0[0, 2], P0[1, 2]))
-                if not (fx > 0 and fy > 0):
-                    raise DataError(f"{calib}: focal lengths (P[0,0], P[1,1]) must be > 0")
+                fx, fy, cx, cy = read_calib(calib)
                 self._K = Intrinsics(fx=fx, fy=fy, cx=cx, cy=cy)
 
     def _check_count(self, file: Path, n: int) -> None:
@@ -174,8 +183,10 @@ class ReplayPlatform(OpenLoopPlatform):
 
     def _camera(self, width: int, height: int) -> CameraModel:
         """The configured intrinsics, else a KITTI folder's calib.txt, else hfov_deg."""
-        intrinsics = self.config.camera or self._K
-        return camera_for(intrinsics, self.config.hfov_deg, width, height)
+        if self.config.camera is None and self._K is not None:
+            source = self._rec.rec.calibration if self._rec else f"{self.path / 'calib.txt'}: P0"
+            return camera_for(self._K, self.config.hfov_deg, width, height, source)
+        return camera_for(self.config.camera, self.config.hfov_deg, width, height)
 
     def frames(self) -> Iterator[Frame]:
         if self.source == "video":
@@ -185,10 +196,11 @@ class ReplayPlatform(OpenLoopPlatform):
         camera: CameraModel | None = None
         previous: tuple[int, float] | None = None  # index and time of the last frame yielded
         for n, i in enumerate(indices):
-            image = cv2.imread(str(self._files[i]), cv2.IMREAD_GRAYSCALE)
+            image, said = read_image(self._files[i])  # libpng's words in our one line
             if image is None:
-                self._bad(f"{self._files[i]}: frame {i}: cannot read this image")
+                self._bad(unreadable(self._files[i], i, said))
                 continue
+            image = self._rec.image(image) if self._rec is not None else image
             if not self._fits(camera, image, i, self._files[i]):
                 continue
             camera = camera or self._camera(image.shape[1], image.shape[0])
@@ -197,6 +209,13 @@ class ReplayPlatform(OpenLoopPlatform):
                 continue
             following = indices[n + 1] if n + 1 < len(indices) else None
             omega, truth = self._pose_truth(previous[0] if previous else None, i, following)
+            if self._rec is not None:  # TUM depth maps, EuRoC gyro
+                span = (previous[1], t) if previous else (t, self._time(following or i))
+                got = self._rec.extras(span, i, omega, truth, camera, self.config.omega_from_poses)
+                if isinstance(got, str):
+                    self._bad(got)
+                    continue
+                omega, truth = got
             previous = (i, t)
             yield Frame(i, t, image, camera, omega=omega, truth=truth)
         if camera is None:
@@ -230,14 +249,15 @@ class ReplayPlatform(OpenLoopPlatform):
         """Pose, forward speed and angular velocity (camera frame) from the poses;
         the rates are over the interval the tracker's flow spans (previous yielded
         frame to this one; the first frame uses the interval to the next)."""
-        if self._poses is None:
-            return None, None
+        if self._poses is None or not np.isfinite(self._poses[i]).all():
+            return None, None  # TUM: no motion capture at this frame's time
         R, p = self._poses[i][:, :3], self._poses[i][:, 3]
         omega = None
         v_fwd = None
         a, b = (previous, i) if previous is not None else (i, following)
         dt = self._time(b) - self._time(a) if a is not None and b is not None else 0.0
-        if a is not None and b is not None and dt > 0:  # else: one frame, or out of order
+        known = a is not None and b is not None and np.isfinite(self._poses[[a, b]]).all()
+        if known and a is not None and b is not None and dt > 0:  # else: one frame, out of order
             Ra, pa = self._poses[a][:, :3], self._poses[a][:, 3]
             Rb, pb = self._poses[b][:, :3], self._poses[b][:, 3]
             v_fwd = float((Ra.T @ (pb - pa))[2] / dt)
@@ -253,6 +273,15 @@ class ReplayPlatform(OpenLoopPlatform):
         )
         return omega, truth
 
+    # --- TUM RGB-D and EuRoC/ASL folders (.datasets) ---------------------------
+
+    def _open_dataset(self) -> None:
+        c = self.config
+        rec = (open_tum if self.source == "tum" else open_euroc)(self.path, not self._skip)
+        self._files, self._times, self._poses = rec.files, rec.times, rec.poses
+        self._K = rec.intrinsics if c.camera is None else None
+        self._rec = DatasetReplay(rec, c.distortion, c.undistort, c.camera or self._K, self.path)
+
     def _time(self, i: int) -> float:
         return float(self._times[i]) if self._times is not None else i / self.config.fps
 
@@ -266,16 +295,24 @@ class ReplayPlatform(OpenLoopPlatform):
         if not math.isfinite(fps) or fps <= 0:
             fps = self.config.fps
         claimed = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))  # the container's word; <= 0: unknown
+        # an AVI's index says which frames are really there: the decoder skips lost
+        # chunks silently and would number every later frame too low
+        index = read_avi_index(self.path)
+        claimed = index.frames if index is not None else claimed
         c = self.config
         camera: CameraModel | None = None
         previous: tuple[int, float] | None = None
         failed: list[int] = []  # undecodable frames since the last good one
         i = -1
+        reads = 0
         end = 0  # frames 0 .. end-1 decoded or damaged-but-followed
         try:
             while (c.stop is None or i + 1 < c.stop) and len(failed) < MAX_VIDEO_FAILURES:
                 ok, bgr = cap.read()
-                i += 1
+                position = video_position(index, reads)
+                failed += range(i + 1, position)  # lost chunks (an AVI index's word)
+                i, reads = position, reads + 1
+                ok = ok and not (index is not None and i in index.damaged)
                 if not ok:
                     if i >= claimed:
                         break
@@ -354,6 +391,16 @@ class ReplayPlatform(OpenLoopPlatform):
         if self._skip:
             return {"commands_logged": len(self.commands), "frames_skipped": self.skipped}
         return {"commands_logged": len(self.commands)}
+
+
+def video_position(index: AviIndex | None, n: int) -> int:
+    """The frame number of the decoder's ``n``-th read: n itself, or with an AVI
+    index the n-th frame whose chunk is there (after them, counting on)."""
+    if index is None:
+        return n
+    if n < len(index.readable):
+        return index.readable[n]
+    return index.frames + n - len(index.readable)
 
 
 @hookimpl

@@ -21,11 +21,13 @@ from tauframe.core.stages import OpenLoopPlatform
 from tauframe.core.types import CameraModel, Command, Frame, Truth, camera_for, size_change
 from tauframe.errors import DataError, UserError
 from tauframe.extend.hookspecs import Register, hookimpl
+from tauframe.io.datafiles import read_text
 from tauframe.ros.convert import (
     OmegaWindow,
     camera_from_base,
     grey_of,
     imu_of,
+    intrinsics_of,
     odom_of,
     raw_image_of,
     stamp_to_s,
@@ -62,6 +64,36 @@ class RosbagConfig(BaseModel):
 def _topics_line(connections: list[Any]) -> str:
     seen = {c.topic: c.msgtype for c in connections}
     return ", ".join(f"{t} [{m}]" for t, m in sorted(seen.items())) or "none"
+
+
+def one_line(what: object, limit: int = 200) -> str:
+    """An exception's (or any) text on one line, cut at ``limit``: rosbags passes on
+    YAML's multi-line messages (the offending line and a caret), which must not
+    become eight lines of a one-line error."""
+    text = " ".join(str(what).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def check_metadata(path: Path) -> None:
+    """A rosbag2 directory's metadata.yaml must be UTF-8 YAML holding a
+    ``rosbag2_bagfile_information`` mapping; anything else is one DataError line
+    naming the file (and the line), before rosbags reads it."""
+    import yaml
+
+    text = read_text(path, "rosbag2 metadata (YAML)")
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or one_line(exc)
+        raise DataError(f"{path}{where}: not valid YAML ({one_line(problem)})") from None
+    info = data.get("rosbag2_bagfile_information") if isinstance(data, dict) else None
+    if not isinstance(info, dict):
+        raise DataError(
+            f"{path}: expected rosbag2 metadata (a rosbag2_bagfile_information mapping),"
+            f" got {one_line(repr(data), 60)}"
+        )
 
 
 class RosbagPlatform(OpenLoopPlatform):
@@ -119,13 +151,15 @@ class RosbagPlatform(OpenLoopPlatform):
         from rosbags.highlevel import AnyReaderError
         from rosbags.rosbag2 import ReaderError
 
+        if self.path.is_dir():
+            check_metadata(self.path / "metadata.yaml")
         errors = (AnyReaderError, ReaderError, sqlite3.DatabaseError, struct.error, EOFError)
         try:
             with AnyReader([self.path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
                 yield r
         except errors as exc:
             raise DataError(
-                f"{self.path}: cannot read the bag, truncated or corrupt? ({exc})"
+                f"{self.path}: cannot read the bag, truncated or corrupt? ({one_line(exc)})"
             ) from None
 
     def _image_topic(self, conns: list[Any]) -> tuple[str, bool]:
@@ -168,6 +202,7 @@ class RosbagPlatform(OpenLoopPlatform):
         omega = OmegaWindow()
         odom = None
         intrinsics = c.camera
+        k_source = "platform.camera"
         camera: CameraModel | None = None
         k = -1
         n = 0
@@ -177,8 +212,8 @@ class RosbagPlatform(OpenLoopPlatform):
                 if conn.topic != self.image_topic:
                     msg = reader.deserialize(raw, conn.msgtype)
                     if conn.topic == c.camera_info_topic and intrinsics is None:
-                        kk = [float(v) for v in msg.k]
-                        intrinsics = Intrinsics(fx=kk[0], fy=kk[4], cx=kk[2], cy=kk[5])
+                        k_source = f"{self.path}: {c.camera_info_topic}"
+                        intrinsics = intrinsics_of(msg, k_source)
                     elif conn.topic == c.odometry_topic:
                         odom = odom_of(msg)
                         if self.omega_source == "odometry":
@@ -202,7 +237,7 @@ class RosbagPlatform(OpenLoopPlatform):
                 problem = size_change(camera, w, h)
                 if problem is not None:
                     raise DataError(f"{self.path}: {self.image_topic}: frame {k}: {problem}")
-                camera = camera or camera_for(intrinsics, c.hfov_deg, w, h)
+                camera = camera or camera_for(intrinsics, c.hfov_deg, w, h, k_source)
                 w = omega.take() if self.omega_source != "none" else None
                 truth = None if odom is None else Truth(odom.x, odom.y, odom.yaw, odom.v)
                 yield Frame(n, t, image, camera, None if w is None else self.R_cam_base @ w, truth)

@@ -23,8 +23,8 @@ class SyntheticConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     frames: int = Field(90, gt=0)
-    width: int = Field(640, ge=32)
-    height: int = Field(480, ge=32)
+    width: int = Field(640, ge=32, le=4096)
+    height: int = Field(480, ge=32, le=4096)
     hfov_deg: float = Field(70.0, gt=0.0, lt=180.0)
     fps: float = Field(30.0, gt=0.0)
     distance_m: float = Field(12.0, gt=0.0, description="plane distance at t = 0")

@@ -9,6 +9,11 @@ angular velocity that flow is subtracted first (see
 the principal point. Being a ratio of magnitudes this tau is never negative, so a
 receding feature looks like an approaching one; the ``radial`` estimator keeps
 the sign.
+
+``centre: foe`` measures r from the focus of expansion of the derotated flow
+instead (:mod:`.foe`), and ``reject_deg`` drops features whose flow does not point
+along r (moving objects, bad tracks); docs/perception.md has the measured effect
+of each on real sequences.
 """
 
 from __future__ import annotations
@@ -16,23 +21,21 @@ from __future__ import annotations
 from typing import ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, Field
 
-from tauframe.core.geometry import flow_terms
 from tauframe.core.types import BoolArray, CameraModel, FloatArray, Flow, TauField
 from tauframe.extend.hookspecs import Register, hookimpl
 
+from .foe import CentreConfig, Centred, consistent
 
-class MagnitudeConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
-    centre: Literal["principal_point", "image_centre"] = Field(
-        "principal_point", description="r from here; the paper used the image centre"
-    )
+class MagnitudeConfig(CentreConfig):
+    """The centre's fields (``centre``, ``foe``, ``derotate``, ``reject_deg``) come from
+    :class:`.foe.CentreConfig`, shared with the other tau stage."""
+
     form: Literal["forward", "midpoint"] = Field(
         "forward", description="r at the current point (the paper) or the interval's midpoint"
     )
-    derotate: bool = Field(False, description="subtract rotational flow when omega is known")
     min_flow_px_s: float = Field(1e-6, ge=0.0, description="slower features are dropped")
 
 
@@ -44,20 +47,18 @@ def keep(tau: FloatArray, speed: FloatArray, min_speed: float) -> BoolArray:
     return ok
 
 
-class MagnitudeTau:
+class MagnitudeTau(Centred):
     name: ClassVar[str] = "magnitude"
     Config: ClassVar[type[BaseModel]] = MagnitudeConfig
-
-    def __init__(self, config: MagnitudeConfig) -> None:
-        self.config = config
+    config: MagnitudeConfig
 
     def estimate(self, flow: Flow, camera: CameraModel, omega: FloatArray | None) -> TauField:
         c = self.config
-        r, v = flow_terms(flow, camera, c.centre, c.form, omega if c.derotate else None)
+        r, v = self.terms(flow, camera, omega, c.form)
         speed = np.hypot(v[:, 0], v[:, 1])
         with np.errstate(divide="ignore", invalid="ignore"):
             tau = np.hypot(r[:, 0], r[:, 1]) / speed
-        ok = keep(tau, speed, c.min_flow_px_s)
+        ok = keep(tau, speed, c.min_flow_px_s) & consistent(r, v, flow.dt, c.reject_deg)
         return TauField(flow.ids[ok], flow.points[ok], tau[ok], int((~ok).sum()))
 
 

@@ -24,52 +24,74 @@ from __future__ import annotations
 from typing import ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, Field
 
-from tauframe.core.geometry import flow_terms
-from tauframe.core.types import CameraModel, FloatArray, Flow, TauField
+from tauframe.core.types import BoolArray, CameraModel, FloatArray, Flow, TauField
 from tauframe.extend.hookspecs import Register, hookimpl
 
+from .foe import CentreConfig, Centred, consistent
 from .magnitude import keep
 
 
-class RadialConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class RadialConfig(CentreConfig):
+    """The centre's fields (``centre``, ``foe``, ``derotate``, ``reject_deg``) come from
+    :class:`.foe.CentreConfig`, shared with the other tau stage."""
 
-    centre: Literal["principal_point", "image_centre"] = Field(
-        "principal_point", description="r from here; the paper used the image centre"
-    )
     form: Literal["forward", "midpoint"] = Field(
         "midpoint", description="r at the interval's midpoint (unbiased) or the current point"
     )
-    derotate: bool = Field(False, description="subtract rotational flow when omega is known")
     negative: Literal["drop", "keep"] = Field(
         "drop", description="negative tau (receding, behind the focus of expansion)"
     )
     min_flow_px_s: float = Field(
         1e-6, ge=0.0, description="features with a slower radial flow are dropped"
     )
+    min_snr: float = Field(
+        0.0,
+        ge=0.0,
+        description="drop features whose radial flow is below this many times the frame's"
+        " tangential flow noise (robust spread); 0: keep all",
+    )
 
 
-class RadialTau:
+class RadialTau(Centred):
     name: ClassVar[str] = "radial"
     Config: ClassVar[type[BaseModel]] = RadialConfig
-
-    def __init__(self, config: RadialConfig) -> None:
-        self.config = config
+    config: RadialConfig
 
     def estimate(self, flow: Flow, camera: CameraModel, omega: FloatArray | None) -> TauField:
         c = self.config
-        r, v = flow_terms(flow, camera, c.centre, c.form, omega if c.derotate else None)
+        r, v = self.terms(flow, camera, omega, c.form)
         rr = np.einsum("ij,ij->i", r, r)
         rv = np.einsum("ij,ij->i", r, v)
         with np.errstate(divide="ignore", invalid="ignore"):
             tau = rr / rv
             radial_speed = np.abs(rv) / np.sqrt(rr)
-        ok = keep(tau, radial_speed, c.min_flow_px_s)
+        ok = keep(tau, radial_speed, c.min_flow_px_s) & consistent(r, v, flow.dt, c.reject_deg)
+        if c.min_snr > 0 and len(flow):
+            ok &= significant(r, v, rr, rv, c.min_snr)
         if c.negative == "drop":
             ok &= tau > 0
         return TauField(flow.ids[ok], flow.points[ok], tau[ok], int((~ok).sum()))
+
+
+def significant(
+    r: FloatArray, v: FloatArray, rr: FloatArray, rv: FloatArray, min_snr: float
+) -> BoolArray:
+    """Features whose radial flow stands out of the frame's noise. A translational
+    field is radial about its centre, so the tangential components (r x v / |r|) are
+    what is left of tracking noise, rolling shutter and residual rotation; their
+    robust spread (1.4826 MAD) is the noise floor a radial flow must exceed."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        norm = np.sqrt(rr)
+        tangential = (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0]) / norm
+        radial = rv / norm
+    t = tangential[np.isfinite(tangential)]
+    if not len(t):
+        return np.zeros(len(r), dtype=bool)
+    noise = 1.4826 * float(np.median(np.abs(t - np.median(t))))
+    out: BoolArray = np.abs(radial) > min_snr * noise
+    return out
 
 
 @hookimpl

@@ -12,6 +12,12 @@ image and a steering law compares taus relative to each other.
 Where poses (given or estimated by PnP) are known, the angular velocity between
 frames is passed to the estimator, so ``--set tau.derotate=true`` evaluates
 derotation with it.
+
+With ``poses.txt`` a second, independent truth is reported first
+(``independent``: the evaluator's own corners, :mod:`tauframe.analysis.truthpoints`);
+the truth from the scored tracks stays as the labelled second number. A TUM RGB-D
+or EuRoC folder is evaluated through the replay platform instead, against its
+depth maps (:mod:`tauframe.analysis.evaldepth`).
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from tauframe.analysis.groundtruth import GroundTruth, RecordedSequence, load_sequence
+from tauframe.analysis.truthpoints import CornerTruth
 from tauframe.config.settings import PipelineConfig, RoiStatistics, StageConfig
 from tauframe.core.geometry import angular_velocity, forward_speed
 from tauframe.core.roistats import read_rois
@@ -92,6 +99,9 @@ def evaluate(
     stats: RoiStatistics = c.rois
     regions = layout.regions(seq.camera.width, seq.camera.height)
     truth = GroundTruth(seq, speed, views, max_reproj)
+    # with poses, a second truth from the evaluator's own corners (truthpoints)
+    corners = CornerTruth(seq.camera, views) if seq.poses is not None else None
+    ind = Scores(regions)
     est: list[FloatArray] = []
     true: list[FloatArray] = []
     where: list[FloatArray] = []
@@ -104,8 +114,12 @@ def evaluate(
         flow, _ = tracker.step(frame)
         if k == 0:
             truth.start(tracker.tracks.ids, tracker.tracks.points)
+            if corners is not None:
+                corners.step(0, frame.image, truth.poses)
             continue
         pose = truth.step(k, flow.ids, flow.points0, flow.points)
+        if corners is not None:
+            corners.step(k, frame.image, truth.poses)
         dt = float(seq.times[k] - seq.times[k - 1])
         prev = truth.poses[k - 1]
         omega = None if truth.source == "speed" else angular_velocity(prev, pose, dt)
@@ -131,6 +145,8 @@ def evaluate(
         true.append(tt[ok])
         where.append(field.points[ok])
         _roi_values(field, ok, tt, regions, stats, value_ratios)
+        if corners is not None:
+            ind.add(field, corners.depth_at(field.points) / v, regions, stats)
     e, t = np.concatenate([np.zeros(0), *est]), np.concatenate([np.zeros(0), *true])
     pts = np.concatenate([np.zeros((0, 2)), *where])
     ratios = e / t
@@ -156,17 +172,54 @@ def evaluate(
         "speed_m_per_frame": speed if speed is not None else first,
         "motion": motion,
         "per_roi": per_roi,
+        **({"independent": ind.report(regions)} if corners is not None else {}),
     }
 
 
+class Scores:
+    """Ratios against the independent truth: per feature (the evaluator's depth near
+    it) and per ROI (the ROI statistic of the estimates over that of the truths, on
+    the features that have one).
+
+    Not against a truth over the whole ROI: the evaluator's points with a reliable
+    depth are a biased sample of a ROI (near the focus of expansion only the near
+    ones have parallax), so on kitti_turn_seq that ratio read 2.3x in the centre ROI
+    for estimates that are 1.0-1.2x feature by feature."""
+
+    def __init__(self, regions: list[Roi]) -> None:
+        self.ratios: list[FloatArray] = []
+        self.where: list[FloatArray] = []
+        self.values: dict[str, list[float]] = {r.name: [] for r in regions}
+
+    def add(
+        self, field: TauField, tt: FloatArray, regions: list[Roi], stats: RoiStatistics
+    ) -> None:
+        ok = np.isfinite(tt) & (tt > 0)
+        self.ratios.append(field.tau[ok] / tt[ok])
+        self.where.append(field.points[ok])
+        _roi_values(field, ok, tt, regions, stats, self.values)
+
+    def report(self, regions: list[Roi]) -> dict[str, Any]:
+        ratios = np.concatenate([np.zeros(0), *self.ratios])
+        pts = np.concatenate([np.zeros((0, 2)), *self.where])
+        per_roi = {}
+        for roi in regions:
+            vr = self.values[roi.name]
+            per_roi[roi.name] = {
+                **ratio_stats(ratios[roi.contains(pts)]),
+                "value_ratio": _r(float(np.median(vr))) if vr else None,
+                "value_frames": len(vr),
+            }
+        return {"truth": "corners", **ratio_stats(ratios), "per_roi": per_roi}
+
+
 def _image(seq: RecordedSequence, k: int) -> Any:
-    import cv2
-
     from tauframe.errors import DataError
+    from tauframe.io.datafiles import read_image, unreadable
 
-    image = cv2.imread(str(seq.files[k]), cv2.IMREAD_GRAYSCALE)
+    image, said = read_image(seq.files[k])  # libpng's words in tauframe's one line
     if image is None:
-        raise DataError(f"{seq.files[k]}: frame {k}: cannot read this image")
+        raise DataError(unreadable(seq.files[k], k, said))
     if image.shape != (seq.camera.height, seq.camera.width):
         raise DataError(
             f"{seq.files[k]}: frame {k}: size {image.shape[1]}x{image.shape[0]} differs"
@@ -214,6 +267,8 @@ class EvalOptions:
 
 def eval_tau_command(path: Path, opts: EvalOptions, as_json: bool = False) -> int:
     """``tauframe eval-tau``: the report on stdout, as a table or one JSON object."""
+    from tauframe.analysis.evaldepth import evaluate_recording, is_dataset, print_recording_report
+    from tauframe.analysis.groundtruth import parse_camera
     from tauframe.extend import manager
 
     if opts.views < 2:
@@ -225,6 +280,14 @@ def eval_tau_command(path: Path, opts: EvalOptions, as_json: bool = False) -> in
     path = path.expanduser()
     registry = manager.load_registry()
     config = perception_config(opts.config, opts.sets, path, registry)
+    if is_dataset(path):  # TUM RGB-D, EuRoC: the replay's frames, depth-map truth
+        camera = parse_camera(opts.camera) if opts.camera else None
+        found = evaluate_recording(path, config, registry, camera, opts.max_frames)
+        if as_json:
+            print(json.dumps(found))
+        else:
+            print_recording_report(found)
+        return 0
     seq = load_sequence(path, opts.camera, opts.baseline, opts.fps)
     if opts.speed is not None and seq.poses is not None:
         raise UserError(f"--speed: {path} has poses.txt; --speed is for folders without poses")
@@ -239,12 +302,31 @@ def eval_tau_command(path: Path, opts: EvalOptions, as_json: bool = False) -> in
 
 
 def print_report(report: dict[str, Any]) -> None:
+    """The independent truth's table first where there is one (poses: the evaluator's
+    own corners), then the truth from the scored tracks, labelled as such."""
     from rich.console import Console
-    from rich.table import Table
 
     tau = report["tau"]
     title = f"eval-tau {report['path']}  (tau: {tau.get('type')}"
-    title += f", derotate={tau.get('derotate')}, truth: {report['truth']})"
+    title += f", derotate={tau.get('derotate')}"
+    console = Console()
+    if "independent" in report:
+        console.print(
+            _table(f"{title}, truth: the evaluator's own corners)", report["independent"])
+        )
+        title += ", second number: truth triangulated from the scored tracks"
+    console.print(_table(f"{title}, truth: {report['truth']})", report))
+    speed = report["speed_m_per_frame"]
+    console.print(
+        f"frames {report['frames']}, tau values {report['n_tau']} ({report['n_no_truth']} without"
+        f" truth, {report['n_dropped']} dropped by the estimator), forward motion"
+        f" {speed} m/frame from frame 0 to 1"
+    )
+
+
+def _table(title: str, report: dict[str, Any]) -> Any:
+    from rich.table import Table
+
     table = Table(title=title)
     for col in ("roi", "median ratio", "IQR", "q25", "q75", "n", "ROI value ratio"):
         table.add_column(col, justify="left" if col == "roi" else "right")
@@ -255,11 +337,4 @@ def print_report(report: dict[str, Any]) -> None:
     for name, s, value in rows:
         cells = [s["median_ratio"], s["iqr"], s["q25"], s["q75"], s["n"], value]
         table.add_row(name, *("-" if x is None else str(x) for x in cells))
-    console = Console()
-    console.print(table)
-    speed = report["speed_m_per_frame"]
-    console.print(
-        f"frames {report['frames']}, tau values {report['n_tau']} ({report['n_no_truth']} without"
-        f" truth, {report['n_dropped']} dropped by the estimator), forward motion"
-        f" {speed} m/frame from frame 0 to 1"
-    )
+    return table

@@ -40,7 +40,14 @@ from tauframe.core.geometry import (
 )
 from tauframe.core.types import CameraModel, FloatArray
 from tauframe.errors import DataError, UserError
-from tauframe.io.datafiles import IMAGE_SUFFIXES, natural_key, read_numbers, read_times
+from tauframe.io.datafiles import (
+    IMAGE_SUFFIXES,
+    natural_key,
+    read_image,
+    read_numbers,
+    read_times,
+    unreadable,
+)
 
 DEPTH_FILES = ("disparity.png", "depth.npy")
 
@@ -89,9 +96,9 @@ def load_sequence(
     files = frame_files(folder)
     if len(files) < 2:
         raise DataError(f"{folder}: {len(files)} image(s); eval-tau needs at least 2 frames")
-    first = cv2.imread(str(files[0]), cv2.IMREAD_GRAYSCALE)
+    first, said = read_image(files[0])  # libpng's words in tauframe's one line
     if first is None:
-        raise DataError(f"{files[0]}: frame 0: cannot read this image")
+        raise DataError(unreadable(files[0], 0, said))
     h, w = first.shape[:2]
     calib = path / "calib.txt"
     P = read_numbers(calib, None) if calib.is_file() else None

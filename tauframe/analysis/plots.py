@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import statistics
 from pathlib import Path
 from typing import Any
@@ -49,6 +50,17 @@ def _num(text: str | None) -> float:
         return float(text)
     except ValueError:
         return math.nan
+
+
+def save(fig: Any, out: Path) -> None:
+    """A PNG whole or not at all: drawn into a temporary file renamed over ``out``, so
+    Ctrl-C while plotting never leaves a truncated image."""
+    tmp = out.with_name(f".{out.name}.tmp")
+    try:
+        fig.savefig(tmp, dpi=100, format="png")
+        os.replace(tmp, out)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def plot_run(run_dir: Path) -> list[Path]:
@@ -114,7 +126,7 @@ def _trajectory(
     ax.grid(alpha=0.3)
     out = run_dir / "trajectory.png"
     fig.tight_layout()
-    fig.savefig(out, dpi=100)
+    save(fig, out)
     return out
 
 
@@ -139,7 +151,7 @@ def _tau(plt: Any, run_dir: Path, cols: dict[str, list[float]]) -> Path:
     axes[-1, 0].set_xlabel("t (s)")
     out = run_dir / "tau.png"
     fig.tight_layout()
-    fig.savefig(out, dpi=100)
+    save(fig, out)
     return out
 
 
@@ -177,7 +189,7 @@ def _commands(
     av.set_title("commands")
     out = run_dir / "commands.png"
     fig.tight_layout()
-    fig.savefig(out, dpi=100)
+    save(fig, out)
     return out
 
 
@@ -231,7 +243,7 @@ def plot_sweep_metrics(aggs: list[dict[str, Any]], metrics: list[str], out: Path
         for ax in list(axes.flat)[len(panels) :]:
             ax.axis("off")
         fig.tight_layout()
-        fig.savefig(out, dpi=100)
+        save(fig, out)
     finally:
         plt.close(fig)
     return out
@@ -335,7 +347,7 @@ def plot_tau_compare(
             ax.legend(loc="upper right", fontsize=7)
         axes[-1, 0].set_xlabel("t (s)")
         fig.tight_layout()
-        fig.savefig(out, dpi=100)
+        save(fig, out)
     finally:
         plt.close(fig)
     return out, errors

@@ -21,7 +21,8 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-from tauframe.errors import DataError
+from tauframe.errors import DataError, UserError
+from tauframe.extend.registry import suggest
 
 #: results.md / bar-chart columns when the sweep file names none (those present)
 MAIN_METRICS = (
@@ -33,7 +34,7 @@ MAIN_METRICS = (
     "perception_ms_median",
 )
 #: summary.json sections that describe the run rather than measure it
-NOT_METRICS = {"platform", "versions", "interrupted", "error", "seed"}
+NOT_METRICS = {"platform", "versions", "interrupted", "error", "error_stage", "seed", "camera"}
 
 
 def _load_json(path: Path) -> dict[str, Any]:
@@ -89,7 +90,9 @@ def collect(sweep_dir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
             if summary.get("interrupted"):
                 row["status"] = "interrupted"
             if summary.get("error"):
-                row["status"], row["error"] = "failed", summary["error"]
+                stage = summary.get("error_stage")
+                where = f" (raised in {stage})" if stage else ""
+                row["status"], row["error"] = "failed", f"{summary['error']}{where}"
             row.update(flatten(summary))
             row.update(roi_errors(folder))
         elif (folder / "error.txt").is_file():
@@ -256,6 +259,8 @@ def report_command(path: Path, out: Path | None = None, roi: str | None = None) 
     if (path / "sweep.json").is_file():
         report_sweep(path, out, roi)
     elif (path / "frames.csv").is_file():
+        if roi is not None:
+            raise UserError(f"--roi {roi}: picks a sweep's tau figure; {path} is one run")
         report_run(path, out)
     elif not path.is_dir():
         raise DataError(f"{path}: no such directory")
@@ -291,12 +296,19 @@ def report_sweep(sweep_dir: Path, out: Path, roi: str | None = None) -> Path:
     aggs = aggregate(rows, metrics)
     head, cells = table(aggs, metrics)
     body = [f"<p>{html.escape(str(manifest.get('description') or ''))}</p>", _table(head, cells)]
+    failed = [
+        [r["run"], r["error"] or "(no error recorded)"] for r in rows if r["status"] == "failed"
+    ]
+    if failed:  # in view, not only in the folded per-run table: why they failed
+        body += [f"<h2>{len(failed)} failed runs</h2>", _table(["run", "error"], failed)]
     body.append(_img(plot_sweep_metrics(aggs, metrics, sweep_dir / "metrics.png")))
     firsts: dict[str, Path] = {}
     for r in sorted(rows, key=lambda r: r["seed"]):
         label = r["variant"] + (f" @ {r['world']}" if r["world"] else "")
         if r["status"] == "ok" and label not in firsts:
             firsts[label] = sweep_dir / "runs" / r["run"]
+    if roi is not None and firsts:
+        check_roi(roi, next(iter(firsts.values())))
     compared = plot_tau_compare(list(firsts.items()), roi, sweep_dir / "tau_compare.png")
     if compared is not None:
         png, errors = compared
@@ -307,6 +319,17 @@ def report_sweep(sweep_dir: Path, out: Path, roi: str | None = None) -> Path:
     body.append(f"<details><summary>{len(rows)} runs</summary>{details}</details>")
     _page(out, f"sweep {manifest.get('sweep', sweep_dir)}", body)
     return out
+
+
+def check_roi(roi: str, run_dir: Path) -> None:
+    """``--roi`` must name a ROI the runs logged (a typo drew no figure, silently)."""
+    header = (run_dir / "frames.csv").open(newline="").readline().strip().split(",")
+    names = [c[4:] for c in header if c.startswith("tau_") and not c.startswith("tau_true_")]
+    if roi not in names:
+        raise UserError(
+            f"--roi {roi}: not a ROI of this sweep's runs{suggest(roi, names)}"
+            f" (ROIs: {', '.join(names) or 'none'})"
+        )
 
 
 def tau_error_table(errors: dict[str, dict[str, Any]]) -> tuple[list[str], list[list[str]]]:

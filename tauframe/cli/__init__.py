@@ -74,10 +74,18 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except Exception:
+    except Exception as exc:
         import traceback
 
         traceback.print_exc()
+        stage = getattr(exc, "tauframe_stage", None)  # set where a run's stage raised
+        if stage is not None:
+            print(
+                f"tauframe: error in {stage}: a bug in that plugin (please report it to its"
+                " author with the traceback above)",
+                file=sys.stderr,
+            )
+            return 1
         print(
             "tauframe: internal error (a bug: please report it with the traceback above)",
             file=sys.stderr,

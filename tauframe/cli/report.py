@@ -21,6 +21,9 @@ def add_parser(sub: Any) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     from tauframe.analysis.report import report_command
+    from tauframe.io.writable import check_writable
 
     out = Path(args.out) if args.out else None
+    if Path(args.path).is_dir():  # before the plots: a read-only --out fails in one line
+        check_writable("--out" if out else "report", out or Path(args.path) / "report.html")
     return report_command(Path(args.path), out, args.roi)

@@ -14,7 +14,9 @@ def add_parser(sub: Any) -> None:
     sp.add_argument("config", help="pipeline YAML file")
     add_set_option(sp)
     sp.add_argument("--out", help="run directory (default runs/<UTC time>-<config name>)")
-    sp.add_argument("--force", action="store_true", help="allow a non-empty --out")
+    sp.add_argument(
+        "--force", action="store_true", help="allow a non-empty --out; overwrite a --video file"
+    )
     sp.add_argument("--max-frames", type=int, metavar="N", help="stop after N frames")
     sp.add_argument("--quiet", action="store_true", help="no progress bar or summary table")
     sp.add_argument(

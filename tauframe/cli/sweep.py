@@ -23,6 +23,9 @@ def add_parser(sub: Any) -> None:
     add_set_option(sp, "platform.max_time_s=20")  # every run, before the variants' own
     sp.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
     sp.add_argument("--quiet", action="store_true", help="no progress, no table")
+    sp.add_argument(
+        "--max-runs", type=int, metavar="N", help="allow up to N runs (default: the file's, 10000)"
+    )
     sp.set_defaults(handler=handle)
 
 
@@ -37,5 +40,6 @@ def handle(args: argparse.Namespace) -> int:
         sets=tuple(args.sets),
         dry_run=args.dry_run,
         quiet=args.quiet,
+        max_runs=args.max_runs,
     )
     return sweep_command(Path(args.sweep), options)

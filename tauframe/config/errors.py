@@ -224,6 +224,8 @@ def format_error(err: Any, model: type[BaseModel]) -> str:
         return f"unknown key {key!r}{suggest(key, allowed)} (allowed: {', '.join(allowed)})"
     if kind == "missing":
         return "required field is missing"
+    if _non_finite_input(got):  # NaN fails every bound check: "must be <= 1000" misleads
+        return f"must be a finite number (got {got})"
     msg = str(err["msg"])
     for prefix in ("Value error, ", "Assertion failed, "):
         msg = msg.removeprefix(prefix)
@@ -253,6 +255,43 @@ def non_finite(source: str, dumped: Any, lines: Lines | None) -> list[str]:
             for path, value in _non_finite(dumped, ())
         ]
     )
+
+
+def _non_finite_input(got: Any) -> bool:
+    """Whether a raw input is a NaN or an infinity (a YAML ``.nan`` or a ``"nan"``)."""
+    if isinstance(got, str) and got.strip().lower().lstrip("+-") in ("nan", "inf", "infinity"):
+        return True
+    return isinstance(got, float) and not math.isfinite(got)
+
+
+#: the largest integer a config may hold: OpenCV, pybullet and numpy's C code take a
+#: C int, and Python's unbounded ints would pass validation and overflow in a run
+MAX_INT = 2**31 - 1
+
+
+def too_large(source: str, dumped: Any, lines: Lines | None) -> list[str]:
+    """A line for every integer in a dumped config beyond a C int (either sign); each
+    field's own bound is tighter where it has one, this is the floor under them all
+    (a third-party stage's fields included)."""
+    return capped(
+        [
+            f"{source}{line_of(lines, path)}: {dotted(path)}: must be at most {MAX_INT}"
+            f" in magnitude (got {_short(str(value), 30)})"
+            for path, value in _ints(dumped, ())
+            if abs(value) > MAX_INT
+        ]
+    )
+
+
+def _ints(value: Any, path: tuple[str, ...]) -> Iterator[tuple[tuple[str, ...], int]]:
+    if isinstance(value, int) and not isinstance(value, bool):
+        yield path, value
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            yield from _ints(item, (*path, str(key)))
+    elif isinstance(value, list | tuple):
+        for i, item in enumerate(value):
+            yield from _ints(item, (*path, str(i)))
 
 
 def _non_finite(value: Any, path: tuple[str, ...]) -> Iterator[tuple[tuple[str, ...], float]]:

@@ -22,7 +22,17 @@ from typing import Annotated, Any, Literal, Union, cast
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
-from tauframe.config.errors import TOP, Lines, dotted, format_errors, non_finite, yaml_problem
+from tauframe.config.errors import (
+    TOP,
+    Lines,
+    capped,
+    dotted,
+    format_errors,
+    line_of,
+    non_finite,
+    too_large,
+    yaml_problem,
+)
 from tauframe.config.settings import PipelineConfig, RoiStageConfig, StageConfig
 from tauframe.core.stages import STAGE_KINDS
 from tauframe.errors import ConfigError
@@ -228,9 +238,15 @@ def safe_load(text: str, source: str) -> tuple[Any, dict[tuple[str, ...], int]]:
 def _parse(path: Path) -> tuple[dict[str, Any], dict[tuple[str, ...], int]]:
     """Safe-load a YAML mapping and the line of every key; each failure is a
     one-line ConfigError naming the file."""
+    if path.is_dir():
+        raise ConfigError([f"{path}: is a folder; expected a config file (YAML)"])
     if not path.is_file():
-        raise ConfigError([f"{path}: no such config file"])
-    raw = path.read_bytes()
+        what = "not a regular file" if path.exists() else "no such config file"
+        raise ConfigError([f"{path}: {what}"])
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError([f"{path}: cannot read this file ({exc.strerror or exc})"]) from None
     if len(raw) > MAX_CONFIG_BYTES:
         raise ConfigError(
             [f"{path}: {TOP}: config is {len(raw)} bytes; at most {MAX_CONFIG_BYTES}"]
@@ -341,10 +357,37 @@ def validate(
         config = model.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_errors(source, data, exc, model, lines)) from None
-    bad = non_finite(source, config.model_dump(), lines)
+    dumped = config.model_dump()
+    bad = non_finite(source, dumped, lines) + too_large(source, dumped, lines)
+    bad += bools_as_numbers(source, data, dumped, lines)
     if bad:
         raise ConfigError(bad)
     return config
+
+
+def bools_as_numbers(source: str, raw: Any, dumped: Any, lines: Lines | None) -> list[str]:
+    """A line for every boolean the config gave where a number was validated: pydantic
+    takes ``true`` as 1 for a number, and YAML reads ``yes``, ``on`` and ``true`` as
+    booleans, so ``platform.fps: yes`` would run at 1 frame/s."""
+    problems: list[str] = []
+
+    def walk(given: Any, value: Any, path: tuple[str, ...]) -> None:
+        if isinstance(given, bool):
+            if isinstance(value, int | float) and not isinstance(value, bool):
+                problems.append(
+                    f"{source}{line_of(lines, path)}: {dotted(path)}: expected a number, got"
+                    f" {str(given).lower()} (YAML reads yes/no/on/off/true/false as booleans)"
+                )
+        elif isinstance(given, Mapping) and isinstance(value, Mapping):
+            for key, item in given.items():
+                if isinstance(key, str) and key in value:
+                    walk(item, value[key], (*path, key))
+        elif isinstance(given, list) and isinstance(value, list | tuple):
+            for i, (item, got) in enumerate(zip(given, value, strict=False)):
+                walk(item, got, (*path, str(i)))
+
+    walk(raw, dumped, ())
+    return capped(problems)
 
 
 def load(path: Path | str, registry: Registry, overrides: Iterable[str] = ()) -> PipelineConfig:

@@ -12,6 +12,10 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+#: the most tracks a re-detection may ask for: the count reaches the detector's C
+#: int (ORB's nfeatures allocates for it), and 100 000 tracks is already minutes a frame
+MAX_FEATURES = 100_000
+
 
 class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -42,7 +46,9 @@ class Budget(Strict):
     x1: float = Field(1.0, ge=0.0, le=1.0)
     y0: float = Field(0.0, ge=0.0, le=1.0)
     y1: float = Field(1.0, ge=0.0, le=1.0)
-    n: int = Field(gt=0, description="tracks wanted in this band after a re-detection")
+    n: int = Field(
+        gt=0, le=MAX_FEATURES, description="tracks wanted in this band after a re-detection"
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> Budget:
@@ -63,7 +69,9 @@ class Redetect(Strict):
     max_features stays the cap on all live tracks, so their sum must not exceed it.
     """
 
-    max_features: int = Field(500, gt=0, description="tracks wanted after a re-detection")
+    max_features: int = Field(
+        500, gt=0, le=MAX_FEATURES, description="tracks wanted after a re-detection"
+    )
     min_ratio: float = Field(0.7, ge=0.0, le=1.0)
     min_tracks: int = Field(150, ge=0)
     min_distance_px: float = Field(8.0, ge=0.0, description="keep new features off live tracks")
@@ -319,12 +327,15 @@ FAULT_NAMES = (
 
 
 class Intrinsics(Strict):
-    """Pinhole intrinsics in a platform config (replay, rosbag, jackal), in pixels."""
+    """Pinhole intrinsics in a platform config (replay, rosbag, jackal), in pixels.
+    Finite, positive focal lengths, a principal point not left of or above the image
+    (that it is inside the image is checked at the first frame's size:
+    :func:`tauframe.core.types.camera_for`)."""
 
-    fx: float = Field(gt=0)
-    fy: float = Field(gt=0)
-    cx: float
-    cy: float
+    fx: float = Field(gt=0, allow_inf_nan=False)
+    fy: float = Field(gt=0, allow_inf_nan=False)
+    cx: float = Field(ge=0, allow_inf_nan=False)
+    cy: float = Field(ge=0, allow_inf_nan=False)
 
 
 # --- the validated pipeline ----------------------------------------------------------

@@ -114,6 +114,7 @@ def check_references(
 class Pipeline:
     def __init__(self, config: PipelineConfig, registry: Registry, source: str = "config") -> None:
         self.config = c = config
+        self.registry = registry  # which plugin provides each stage (a failure names it)
         self.layout: RoiLayout = registry.build("rois", c.rois)
         self.controllers: dict[str, Controller] = {
             name: registry.build("controller", cc) for name, cc in c.controllers.items()
@@ -143,6 +144,11 @@ class Pipeline:
         layout = registry.build("rois", config.rois)
         ctrls = {n: registry.build("controller", cc) for n, cc in config.controllers.items()}
         check_references(config.supervisor, layout, ctrls, source)
+        # a platform may check what its config names (a world file) without opening
+        # anything: an optional classmethod ``check(config)`` raising a UserError
+        check = getattr(registry.get("platform", config.platform.type).cls, "check", None)
+        if callable(check):
+            check(config.platform)
 
     def regions(self, width: int, height: int) -> list[Roi]:
         """The layout at this image size (computed once per size). Validation checked

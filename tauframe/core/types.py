@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from tauframe.errors import DataError
+
 if TYPE_CHECKING:
     from tauframe.config.settings import Intrinsics
 
@@ -36,6 +38,13 @@ class CameraModel:
     width: int
     height: int
 
+    def __post_init__(self) -> None:
+        # the last net: a camera is never built from impossible intrinsics, whichever
+        # reader made it (the readers name their file or field first, see camera_for)
+        problem = intrinsics_problem(self.fx, self.fy, self.cx, self.cy, self.width, self.height)
+        if problem is not None:
+            raise DataError(f"camera intrinsics: {problem}")
+
     @classmethod
     def from_hfov(cls, width: int, height: int, hfov_rad: float) -> CameraModel:
         """Square pixels and principal point at the image centre, as simulators render."""
@@ -43,15 +52,59 @@ class CameraModel:
         return cls(f, f, width / 2.0, height / 2.0, width, height)
 
 
+def intrinsics_problem(
+    fx: float, fy: float, cx: float, cy: float, width: float, height: float
+) -> str | None:
+    """What is impossible about these pinhole intrinsics for a ``width`` x ``height``
+    image (infinite: the size is not known yet, so only cx, cy >= 0), or None. A
+    negative focal length flips every tau's sign and scale (fx = -718 read tau
+    0.27 s for a true 24 s), a zero or NaN one blinds every frame: so fx, fy finite
+    and > 0, and the principal point finite and inside the image."""
+    values = {"fx": fx, "fy": fy, "cx": cx, "cy": cy}
+    for name, value in values.items():
+        if not math.isfinite(value):
+            return f"{name} = {value}: intrinsics must be finite numbers"
+    for name in ("fx", "fy"):
+        if values[name] <= 0:
+            return f"{name} = {values[name]:g}: focal lengths must be > 0 (pixels)"
+    if not (0 <= cx <= width and 0 <= cy <= height):
+        if not math.isfinite(width + height):
+            return f"principal point ({cx:g}, {cy:g}): expected cx, cy >= 0 (pixels)"
+        return (
+            f"principal point ({cx:g}, {cy:g}) is outside the {width:g}x{height:g} image;"
+            " expected 0 <= cx <= width, 0 <= cy <= height (pixels)"
+        )
+    return None
+
+
+def checked_camera(
+    fx: float, fy: float, cx: float, cy: float, width: int, height: int, source: str
+) -> CameraModel:
+    """The camera, or a one-line DataError naming ``source`` (a file, a field, a
+    topic) and what was expected."""
+    problem = intrinsics_problem(fx, fy, cx, cy, width, height)
+    if problem is not None:
+        raise DataError(f"{source}: {problem}")
+    return CameraModel(float(fx), float(fy), float(cx), float(cy), width, height)
+
+
 def camera_for(
-    intrinsics: Intrinsics | None, hfov_deg: float, width: int, height: int
+    intrinsics: Intrinsics | None,
+    hfov_deg: float,
+    width: int,
+    height: int,
+    source: str = "platform.camera",
 ) -> CameraModel:
     """A platform's camera at the size of its first frame: the configured (or
     recorded) intrinsics if there are any, else square pixels from the horizontal
-    field of view. Replay, rosbag and the robot platform share this rule."""
+    field of view. Replay, rosbag and the robot platform share this rule, and so
+    the checks of :func:`intrinsics_problem` (``source`` names where the intrinsics
+    came from: ``platform.camera``, a calib.txt, a camera_info topic)."""
     if intrinsics is not None:
         k = intrinsics
-        return CameraModel(k.fx, k.fy, k.cx, k.cy, width, height)
+        return checked_camera(k.fx, k.fy, k.cx, k.cy, width, height, source)
+    if not (math.isfinite(hfov_deg) and 0 < hfov_deg < 180):
+        raise DataError(f"platform.hfov_deg: {hfov_deg}: expected a field of view in (0, 180)")
     return CameraModel.from_hfov(width, height, math.radians(hfov_deg))
 
 

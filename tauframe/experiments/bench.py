@@ -25,7 +25,7 @@ import cv2
 import numpy as np
 
 from tauframe.config.model import DEFAULTS, apply_overrides, read_yaml, validate
-from tauframe.config.settings import PipelineConfig
+from tauframe.config.settings import MAX_FEATURES, PipelineConfig
 from tauframe.core.roistats import read_rois
 from tauframe.core.stages import Detector, FlowEstimator
 from tauframe.core.synthetic import PlaneScene
@@ -48,12 +48,20 @@ class BenchOptions:
     sets: tuple[str, ...] = ()
 
 
+#: the largest frame side (the simulator's camera limit), and the most bytes the
+#: rendered sequence may take: the frames are all rendered before the first is timed
+MAX_SIDE = 4096
+MAX_SEQUENCE_BYTES = 2 * 1024**3
+
+
 def parse_size(text: str) -> tuple[int, int]:
     w, sep, h = text.lower().partition("x")
     if not (sep and w.isdigit() and h.isdigit() and int(w) >= 64 and int(h) >= 48):
         raise UserError(
             f"--size: expected WIDTHxHEIGHT of at least 64x48, e.g. 640x480 (got {text!r})"
         )
+    if int(w) > MAX_SIDE or int(h) > MAX_SIDE:
+        raise UserError(f"--size: at most {MAX_SIDE}x{MAX_SIDE} (got {text!r})")
     return int(w), int(h)
 
 
@@ -256,15 +264,29 @@ def _round(x: float) -> float | None:
 
 def run_bench(options: BenchOptions, registry: Registry) -> dict[str, Any]:
     width, height = parse_size(options.size)
-    for flag, value, least in (
-        ("--features", options.features, 1),
-        ("--frames", options.frames, 2),
+    for flag, value, least, most in (
+        ("--features", options.features, 1, MAX_FEATURES),
+        ("--frames", options.frames, 2, 100_000),
     ):
         if value < least:
             raise UserError(f"{flag}: must be at least {least} (got {value})")
+        if value > most:
+            raise UserError(f"{flag}: must be at most {most} (got {value})")
     if options.threads < 1 or options.repeat < 1:
         raise UserError(
             f"--threads and --repeat: must be at least 1 (got {options.threads}, {options.repeat})"
+        )
+    if options.threads > 1024 or options.repeat > 1000:
+        raise UserError(
+            f"--threads and --repeat: at most 1024 and 1000 (got {options.threads},"
+            f" {options.repeat})"
+        )
+    need = width * height * options.frames
+    if need > MAX_SEQUENCE_BYTES:  # checked before rendering: not a MemoryError in 30 s
+        raise UserError(
+            f"--size {width}x{height} --frames {options.frames}: the sequence would take"
+            f" {need / 1024**3:.1f} GiB; at most {MAX_SEQUENCE_BYTES / 1024**3:.0f} GiB"
+            " (fewer frames or smaller ones)"
         )
     scene = scene_for(width, height, options.frames)
     config = bench_config(options, registry, scene)

@@ -71,23 +71,44 @@ def clear(run_dir: Path) -> None:
 
 
 _ACTIVE = False  # a run is in progress in this worker: SIGINT interrupts it
+_INTERRUPTED = False  # ...once: a second SIGINT (the terminal's and the driver's) must
+# not break into the run's own cleanup (frames.csv, summary.json)
+_CANCEL: Any = None  # the pool's cancel event (set on Ctrl-C by the driver or a worker)
+_SIGINT_SEEN = False  # this worker got a SIGINT: the sweep is being interrupted
 
 
 def _on_sigint(signum: int, frame: Any) -> None:
-    if _ACTIVE:
+    # only flags here: the cancel event takes a lock, which a handler must not
+    global _INTERRUPTED, _SIGINT_SEEN
+    _SIGINT_SEEN = True
+    if _ACTIVE and not _INTERRUPTED:
+        _INTERRUPTED = True
         raise KeyboardInterrupt
+
+
+def _cancelled() -> bool:
+    """Whether the sweep was interrupted (here or anywhere): then no run starts, and
+    every other worker is told through the shared event."""
+    if _CANCEL is None:
+        return _SIGINT_SEEN
+    if _SIGINT_SEEN:
+        _CANCEL.set()
+    return bool(_CANCEL.is_set())
 
 
 _NUMPY_BEFORE_INIT: bool | None = None  # None: worker_init has not run here
 
 
-def worker_init() -> None:
+def worker_init(cancel: Any = None) -> None:
     """Single-threaded numerics, set before numpy and OpenCV are imported, and a
-    SIGINT that interrupts a run (which then records it) but not an idle worker."""
+    SIGINT that interrupts a run (which then records it) but not an idle worker.
+    ``cancel`` is an event the driver sets on Ctrl-C: a run that a worker picks up
+    after it (the pool queues runs ahead) returns at once without starting."""
     import signal
     import sys
 
-    global _NUMPY_BEFORE_INIT
+    global _NUMPY_BEFORE_INIT, _CANCEL
+    _CANCEL = cancel
     _NUMPY_BEFORE_INIT = "numpy" in sys.modules  # then BLAS may have its threads already
     os.environ.update(SINGLE_THREAD)
     import cv2
@@ -117,9 +138,12 @@ def execute(spec: RunSpec, run_dir: str) -> dict[str, Any]:
     """Run one config into ``run_dir``; a failure is returned, never raised."""
     import traceback
 
-    global _ACTIVE
+    global _ACTIVE, _INTERRUPTED
+    if _cancelled():  # Ctrl-C came before this run started: it never does
+        return {"status": "cancelled", "error": None, "wall_s": 0.0}
     out = Path(run_dir)
     clear(out)
+    _INTERRUPTED = False
     start = time.perf_counter()
     _ACTIVE = True
     try:
@@ -137,6 +161,7 @@ def execute(spec: RunSpec, run_dir: str) -> dict[str, Any]:
         (out / "error.txt").write_text(traceback.format_exc())
     finally:
         _ACTIVE = False
+    _cancelled()  # an interrupted run: the queued ones, in any worker, do not start
     result["wall_s"] = round(time.perf_counter() - start, 3)
     return result
 
@@ -184,7 +209,8 @@ def run_local(todo: list[RunSpec], out: Path, workers: int, done: Done) -> None:
     from concurrent.futures.process import BrokenProcessPool
 
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=worker_init)
+    cancel = ctx.Event()
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=worker_init, initargs=(cancel,))
     try:
         futures = {pool.submit(execute, s, str(out / "runs" / s.name)): s for s in todo}
         for fut in as_completed(futures):
@@ -194,9 +220,26 @@ def run_local(todo: list[RunSpec], out: Path, workers: int, done: Done) -> None:
                 result = {"status": "failed", "error": "worker process died (crash or memory)"}
             done(futures[fut], result)
     except BaseException:
+        # Ctrl-C: nothing new starts (the pool has already handed the next runs to its
+        # queue, where cancel_futures cannot reach them: the event stops them), and the
+        # runs in progress are interrupted (SIGINT to each worker, for a SIGINT that
+        # reached only this process); they record it and the workers exit
+        cancel.set()
+        _interrupt_workers(pool)
         pool.shutdown(wait=True, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
+
+
+def _interrupt_workers(pool: Any) -> None:
+    """SIGINT to each live worker of ``pool`` (an idle one ignores it)."""
+    import contextlib
+    import signal
+
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        if proc.is_alive() and proc.pid is not None:
+            with contextlib.suppress(OSError):  # it exited meanwhile
+                os.kill(proc.pid, signal.SIGINT)
 
 
 def run_ray(
@@ -217,21 +260,28 @@ def run_ray(
         task = ray.remote(num_cpus=1)(ray_task)
         queue, pending = list(todo), dict[Any, RunSpec]()
         limit = workers if workers else len(todo)
-        while queue or pending:
-            while queue and len(pending) < limit:
-                spec = queue.pop(0)
-                pending[task.remote(spec)] = spec
-            ready, _ = ray.wait(list(pending), num_returns=1)
-            for ref in ready:
-                spec = pending.pop(ref)
-                try:
-                    result, files = ray.get(ref)
-                except ray.exceptions.RayError as exc:
-                    result, files = {"status": "failed", "error": f"ray: {exc}"}, {}
-                folder = out / "runs" / spec.name
-                clear(folder)
-                for name, data in files.items():
-                    (folder / name).write_bytes(data)
-                done(spec, result)
+        try:
+            while queue or pending:
+                while queue and len(pending) < limit:
+                    spec = queue.pop(0)
+                    pending[task.remote(spec)] = spec
+                ready, _ = ray.wait(list(pending), num_returns=1)
+                for ref in ready:
+                    spec = pending.pop(ref)
+                    try:
+                        result, files = ray.get(ref)
+                    except ray.exceptions.RayError as exc:
+                        result, files = {"status": "failed", "error": f"ray: {exc}"}, {}
+                    folder = out / "runs" / spec.name
+                    clear(folder)
+                    for name, data in files.items():
+                        (folder / name).write_bytes(data)
+                    done(spec, result)
+        except KeyboardInterrupt:
+            # Ctrl-C: the queue never starts, and what was submitted is cancelled now
+            # (a cluster would otherwise run it to the end after the driver is gone)
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise
     finally:
         ray.shutdown()

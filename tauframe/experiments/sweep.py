@@ -19,6 +19,7 @@ from __future__ import annotations
 import functools
 import itertools
 import json
+import math
 import os
 import re
 import sys
@@ -44,6 +45,8 @@ from tauframe.experiments.executors import RunSpec, finished
 Key = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z0-9_]+)*$")]
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.+=-]*$", max_length=64)]
 Overrides = dict[Key, Any]
+#: default ``max_runs``: a day of 8 s runs on 16 cores; ``seeds: 100000000`` is a typo
+MAX_RUNS = 10_000
 
 
 class SweepFile(BaseModel):
@@ -69,6 +72,9 @@ class SweepFile(BaseModel):
     )
     worlds: dict[Name, Overrides] | None = Field(None, min_length=1)
     metrics: list[str] | None = Field(None, description="results.md columns; default: main ones")
+    max_runs: int = Field(
+        MAX_RUNS, ge=1, description="refuse a sweep of more runs (a typo in seeds: or grid:)"
+    )
 
     @field_validator("zip")
     @classmethod
@@ -91,6 +97,10 @@ class SweepFile(BaseModel):
         if both:
             raise ValueError(f"{', '.join(both)}: in both grid and zip")
         return self
+
+    @property
+    def seed_count(self) -> int:
+        return self.seeds if isinstance(self.seeds, int) else len(self.seeds)
 
     @property
     def seed_list(self) -> list[int]:
@@ -155,11 +165,48 @@ def variants(spec: SweepFile) -> list[tuple[str, dict[str, Any], dict[str, Any]]
     return out
 
 
+def count_runs(spec: SweepFile) -> dict[str, int]:
+    """How many runs each part of the sweep contributes, counted without listing any
+    (``seeds: 100000000`` as a list is 4 GB): worlds, variants, grid, zip, seeds."""
+    return {
+        "worlds": len(spec.worlds or {None: None}),
+        "variants": len(spec.variants or {"": {}}),
+        "grid": math.prod(len(v) for v in spec.grid.values()),
+        "zip": len(next(iter(spec.zip.values()))) if spec.zip else 1,
+        "seeds": spec.seed_count,
+    }
+
+
+def check_size(spec: SweepFile, path: Path, max_runs: int | None = None) -> int:
+    """The number of runs, or a one-line ConfigError when it passes ``max_runs``
+    (default: the file's ``max_runs``); a second, whatever the size."""
+    limit = max_runs if max_runs is not None else spec.max_runs
+    parts = count_runs(spec)
+    total = math.prod(parts.values())
+    if total > limit:
+        sizes = {k: str(n) for k, n in parts.items()}
+        sizes["grid"] = "x".join(str(len(v)) for v in spec.grid.values())
+        shown = " x ".join(f"{sizes[k]} {k}" for k, n in parts.items() if n > 1) or "1"
+        raise ConfigError(
+            [
+                f"{path}: {total} runs ({shown}); at most {limit} (max_runs: in the sweep"
+                " file, or --max-runs, to allow more)"
+            ]
+        )
+    return total
+
+
 def expand(
-    spec: SweepFile, path: Path, registry: Any, extra_sets: Sequence[str] = ()
+    spec: SweepFile,
+    path: Path,
+    registry: Any,
+    extra_sets: Sequence[str] = (),
+    max_runs: int | None = None,
 ) -> list[RunSpec]:
     """Every run of the sweep, each config resolved and validated (with the pipeline's
-    cross-section checks); all problems of all runs are raised together."""
+    cross-section checks); all problems of all runs are raised together. The runs are
+    counted first: more than ``max_runs`` (default: the file's) is refused at once."""
+    check_size(spec, path, max_runs)
     from tauframe.config.model import (
         apply_overrides,
         dump,
@@ -171,6 +218,8 @@ def expand(
     from tauframe.core.pipeline import Pipeline
 
     base = (path.parent / spec.base) if not Path(spec.base).is_absolute() else Path(spec.base)
+    if base.is_dir():
+        raise ConfigError([f"{path}: base: {str(base)!r} is a folder; expected a config file"])
     if not base.is_file():
         raise ConfigError([f"{path}: base: no such config file {str(base)!r}"])
     raw, defaults = read_yaml(base), section_defaults(registry)
@@ -236,6 +285,7 @@ class SweepOptions:
     sets: tuple[str, ...] = ()  # every run, before the variants' own
     dry_run: bool = False  # validate and list the runs only
     quiet: bool = False  # no progress, no table
+    max_runs: int | None = None  # default: the sweep file's max_runs
 
 
 def sweep_command(path: Path, opts: SweepOptions) -> int:
@@ -247,7 +297,10 @@ def sweep_command(path: Path, opts: SweepOptions) -> int:
         raise UserError(f"--workers: must be >= 1 (got {opts.workers})")
     started = time.perf_counter()
     spec = read_sweep(path)
-    runs = expand(spec, path, manager.load_registry(), opts.sets)
+    if opts.max_runs is not None and opts.max_runs < 1:
+        raise UserError(f"--max-runs: must be >= 1 (got {opts.max_runs})")
+    check_size(spec, path, opts.max_runs)  # before the registry: a typo fails at once
+    runs = expand(spec, path, manager.load_registry(), opts.sets, opts.max_runs)
     out = opts.out if opts.out is not None else Path("runs") / "sweeps" / path.stem
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a directory")
@@ -264,9 +317,12 @@ def sweep_command(path: Path, opts: SweepOptions) -> int:
         for r in runs:
             print(f"{'todo' if r in todo else 'done'}  {r.name}  {r.variant}")
         return 0
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "sweep.yaml").write_text(path.read_text())
-    write_manifest(out, path, spec, runs, opts.sets)
+    from tauframe.io.writable import writing
+
+    with writing("--out", out):  # /proc, a file in the way, read-only, immutable
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "sweep.yaml").write_text(path.read_text())
+        write_manifest(out, path, spec, runs, opts.sets)
     statuses: dict[str, str] = {}
     try:
         if todo:

@@ -26,6 +26,7 @@ rosbag2 directory (MCAP storage, metadata.yaml).
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,8 @@ import numpy as np
 
 from tauframe.core.pipeline import FrameResult
 from tauframe.errors import UserError
+from tauframe.io.salvage import hold_lock, recover_partial
+from tauframe.io.writable import writing
 from tauframe.ros.convert import quaternion_from_yaw, s_to_stamp
 
 PREFIX = "/tauframe"
@@ -72,15 +75,20 @@ class Recorder:
         bag_dir = (
             self.path.with_name(self.path.name + ".partial") if self.single_file else self.path
         )
-        if bag_dir.exists():
-            raise UserError(f"--record {self.path}: {bag_dir} exists (an unfinished recording?)")
         if not self.path.parent.is_dir():
-            raise UserError(f"--record {self.path}: folder {self.path.parent} does not exist")
+            what = "is not a folder" if self.path.parent.exists() else "does not exist"
+            raise UserError(f"--record {self.path}: folder {self.path.parent} {what}")
+        if bag_dir.exists() and self.single_file:
+            recover_partial(self.path, bag_dir)  # a killed recording's: recovered or refused
+        elif bag_dir.exists():
+            raise UserError(f"--record {self.path}: {bag_dir} exists (an unfinished recording?)")
         self.frames = {"camera": camera_frame, "base": base_frame, "world": world_frame}
         self._ts = get_typestore(Stores.ROS2_JAZZY)
         self._bag_dir = bag_dir
         self._writer: Any = Writer(bag_dir, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
+        with writing("--record", self.path):  # /proc, read-only, immutable, a file in the way
+            self._writer.open()
+        self._lock = hold_lock(bag_dir) if self.single_file else None
         self._conns: dict[str, Any] = {}
         self.count = 0
 
@@ -180,4 +188,7 @@ class Recorder:
         if self.single_file:
             (self._bag_dir / f"{self._bag_dir.name}.mcap").replace(self.path)
             shutil.rmtree(self._bag_dir)
+        if self._lock is not None:
+            os.close(self._lock)
+            self._lock = None
         return self.path

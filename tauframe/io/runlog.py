@@ -4,7 +4,9 @@ Durable against every way a run can end. frames.csv gets whole rows only, each
 flush one ``write`` of complete lines straight to the OS, and no row waits longer
 than ``flush_s`` (default 1 s) to be written: a background thread flushes rows
 that no later frame came to push out (a stalled camera, a slow platform). So a
-SIGKILL leaves valid CSV holding every row older than ``flush_s``. summary.json is
+SIGKILL leaves valid CSV holding every row older than ``flush_s``. Lines end in
+``\n`` (the csv module's default is ``\r\n``, which awk, cut and diff show as a
+stray ``\r`` in the last column). summary.json is
 written on every other way out (an interrupt included) and, like config.yaml,
 atomically: a file is either absent or complete, never half written.
 """
@@ -84,6 +86,7 @@ class RunLog:
         self.envs: Counter[str] = Counter()
         self.phases: Counter[str] = Counter()
         self.rel_errors: list[float] = []
+        self.camera: dict[str, float] | None = None  # the intrinsics the pipeline used
         self._flusher = threading.Thread(target=self._flush_late, name="tauframe-runlog")
         self._flusher.daemon = True
         self._flusher.start()
@@ -103,6 +106,10 @@ class RunLog:
             if time.monotonic() - self._last_flush >= self.flush_s:
                 self._flush()
         self.frames += 1
+        if self.camera is None:
+            k = r.frame.camera
+            self.camera = {"fx": k.fx, "fy": k.fy, "cx": k.cx, "cy": k.cy}
+            self.camera.update(width=k.width, height=k.height)
         self.perception_ms.append(r.perception_ms)
         self.laws[r.decision.command.law] += 1
         self.envs[r.decision.env] += 1
@@ -115,7 +122,7 @@ class RunLog:
 
     def _flush(self) -> None:
         buf = io.StringIO()
-        writer = csv.DictWriter(buf, self._columns, restval="")
+        writer = csv.DictWriter(buf, self._columns, restval="", lineterminator="\n")
         if not self._header and self._columns:
             writer.writeheader()
             self._header = True
@@ -143,7 +150,7 @@ class RunLog:
         self._columns += new
         self._known.update(new)
         buf = io.StringIO()
-        writer = csv.DictWriter(buf, self._columns, restval="")
+        writer = csv.DictWriter(buf, self._columns, restval="", lineterminator="\n")
         writer.writeheader()
         writer.writerows(rows)
         write_atomic(self._path, buf.getvalue())
@@ -181,11 +188,24 @@ class RunLog:
         if tt is not None:
             for name, value in truth_rois(r.tau.points, tt, r.regions, self.stats).items():
                 row[f"tau_true_{name}"] = _fmt(value)
-            ok = np.isfinite(tt) & (tt > 0)
+            # only the features a reading was made of: those in ROIs that read a tau
+            # (a frame with no reading steered nothing; a featureless wall's few stray
+            # features read 1940 % in the median of all features)
+            ok = np.isfinite(tt) & (tt > 0) & self._read_mask(r)
             if ok.any():
                 rel = np.abs(r.tau.tau[ok] / tt[ok] - 1.0)
                 self.rel_errors.append(float(np.median(rel)))
         return row
+
+    @staticmethod
+    def _read_mask(r: FrameResult) -> np.ndarray:
+        """Features inside some region whose reading has a value."""
+        mask = np.zeros(len(r.tau), bool)
+        for roi in r.regions:
+            reading = r.readings.get(roi.name)
+            if reading is not None and reading.value is not None:
+                mask |= roi.contains(r.tau.points)
+        return mask
 
     def close(
         self,
@@ -194,9 +214,11 @@ class RunLog:
         seed: int,
         interrupted: bool = False,
         error: str | None = None,
+        error_stage: str | None = None,
     ) -> dict[str, Any]:
         """Flush frames.csv and write summary.json; the platform's metrics are added
-        at the top level, except where a name is taken (then ``platform_<name>``)."""
+        at the top level, except where a name is taken (then ``platform_<name>``).
+        ``error_stage`` names the plugin stage a failure was raised in."""
         self._closed.set()
         self._flusher.join()
         with self._lock:
@@ -213,6 +235,7 @@ class RunLog:
             "frames": self.frames,
             "interrupted": interrupted,
             "error": error,
+            "error_stage": error_stage,
             "wall_time_s": round(time.perf_counter() - self._started, 4),
             "perception_ms_median": (
                 round(float(np.median(self.perception_ms)), 4) if self.perception_ms else None
@@ -224,6 +247,9 @@ class RunLog:
                 round(float(np.median(self.rel_errors)), 5) if self.rel_errors else None
             ),
             "seed": seed,
+            # the intrinsics of the first frame, whatever their source (config,
+            # calib.txt, camera_info, field of view): what every tau was computed with
+            "camera": self.camera,
             "versions": {
                 "tauframe": __version__,
                 "opencv": cv2.__version__,
@@ -237,6 +263,16 @@ class RunLog:
         text = json.dumps(summary, indent=2, default=_json_default)
         write_atomic(self.out / "summary.json", text + "\n")
         return summary
+
+
+def update_summary(out: Path, **fields: Any) -> dict[str, Any]:
+    """Add ``fields`` to a written summary.json (atomically): what happened after the
+    run, such as ``plots_interrupted`` (Ctrl-C while ``tauframe run`` drew its PNGs)."""
+    path = out / "summary.json"
+    summary: dict[str, Any] = json.loads(path.read_text())
+    summary.update(fields)
+    write_atomic(path, json.dumps(summary, indent=2, default=_json_default) + "\n")
+    return summary
 
 
 def write_atomic(path: Path, text: str) -> None:

@@ -34,12 +34,18 @@ GREEN, YELLOW, CYAN, WHITE, GREY = (
 )
 
 
-def check_path(path: Path) -> Path:
-    """The video path, checked before the run starts (a typo must not cost the run)."""
+def check_path(path: Path, force: bool = False) -> Path:
+    """The video path, checked before the run starts (a typo must not cost the run).
+    An existing file is kept unless ``force`` (``--force``), as ``--out`` and
+    ``--record`` keep theirs: a second run must not silently replace the first's."""
     if path.suffix.lower() not in FOURCC:
         raise UserError(f"--video {path}: expected a .mp4 (or .avi) file name")
     if not path.parent.is_dir():
         raise UserError(f"--video {path}: folder {path.parent} does not exist")
+    if path.is_dir():
+        raise UserError(f"--video {path}: is a directory; expected a file name")
+    if path.exists() and not force:
+        raise UserError(f"--video {path}: exists already (use --force to overwrite it)")
     return path
 
 
@@ -47,8 +53,14 @@ class VideoWriter:
     """Draws each FrameResult and appends it to the video; ``scale`` enlarges small
     simulator images (320x240) so the text stays legible."""
 
-    def __init__(self, path: Path | str, scale: int | None = None, flow_scale: float = 4.0):
-        self.path = check_path(Path(path))
+    def __init__(
+        self,
+        path: Path | str,
+        scale: int | None = None,
+        flow_scale: float = 4.0,
+        force: bool = False,
+    ):
+        self.path = check_path(Path(path), force)
         self.scale = scale
         self.flow_scale = flow_scale
         self.frames = 0

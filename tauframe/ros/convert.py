@@ -11,12 +11,15 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
 
 from tauframe.core.types import FloatArray, Image
+
+if TYPE_CHECKING:
+    from tauframe.config.settings import Intrinsics
 
 #: sensor_msgs/Image encodings accepted, with their channel count
 RAW_ENCODINGS: dict[str, int] = {
@@ -244,3 +247,25 @@ def imu_of(msg: Any) -> ImuSample:
         stamp_to_s(msg.header.stamp.sec, msg.header.stamp.nanosec),
         np.array([w.x, w.y, w.z], dtype=np.float64),
     )
+
+
+def intrinsics_of(msg: Any, source: str) -> Intrinsics:
+    """Pinhole intrinsics from a sensor_msgs/CameraInfo's K (row-major 3x3). A K
+    that is not finite with fx, fy > 0 and cx, cy >= 0 (an all-zero K is what an
+    uncalibrated driver publishes) is a one-line DataError naming ``source``; the
+    principal point is checked against the image size at the first frame."""
+    from tauframe.config.settings import Intrinsics
+    from tauframe.core.types import intrinsics_problem
+    from tauframe.errors import DataError
+
+    try:
+        k = [float(v) for v in msg.k]
+    except (TypeError, ValueError):
+        raise DataError(f"{source}: K: expected 9 numbers") from None
+    if len(k) != 9:
+        raise DataError(f"{source}: K: expected 9 numbers, got {len(k)}")
+    fx, fy, cx, cy = k[0], k[4], k[2], k[5]
+    problem = intrinsics_problem(fx, fy, cx, cy, math.inf, math.inf)
+    if problem is not None:
+        raise DataError(f"{source}: K: {problem}")
+    return Intrinsics(fx=fx, fy=fy, cx=cx, cy=cy)

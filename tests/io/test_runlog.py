@@ -212,3 +212,40 @@ def test_runlog_terminated_run_writes_summary_and_every_row(tmp_path: Path) -> N
     assert summary["interrupted"] is True
     rows = read_csv(out / "frames.csv")
     assert len(rows) == summary["frames"] >= 3  # the buffered rows were flushed too
+
+
+def _blind(r: FrameResult) -> FrameResult:
+    """The frame with no ROI reading (too few features each) and absurd taus: what a
+    featureless wall's few stray features give."""
+    from tauframe.core.types import RoiReading
+
+    readings = {n: RoiReading(n, None, 1) for n in r.readings}
+    tau = dataclasses.replace(r.tau, tau=r.tau.tau * 20)
+    return dataclasses.replace(r, readings=readings, tau=tau)
+
+
+def _tau_error(tmp_path: Path, config: Any, frames: list[FrameResult]) -> Any:
+    write_run(tmp_path, config, frames)
+    return json.loads((tmp_path / "summary.json").read_text())["tau_rel_error_median"]
+
+
+def test_runlog_tau_error_counts_only_features_a_reading_was_made_of(
+    tmp_path: Path, results: tuple[Any, list[FrameResult]]
+) -> None:
+    """Issue 14: a featureless texture (p = 0) reported 1940 % from frames that read
+    no tau at all; a frame with no reading now adds nothing."""
+    config, frames = results
+    good = _tau_error(tmp_path / "a", config, frames)
+    assert good is not None and good < 0.2
+    assert _tau_error(tmp_path / "b", config, [_blind(r) for r in frames]) is None
+    mixed = [_blind(r) if i % 4 else r for i, r in enumerate(frames)]  # frames 0 and 4 read
+    got = _tau_error(tmp_path / "c", config, mixed)
+    assert got is not None and got < 0.2
+
+
+def test_runlog_frames_csv_lines_end_in_a_plain_newline(
+    tmp_path: Path, results: tuple[Any, list[FrameResult]]
+) -> None:
+    config, frames = results
+    data = (write_run(tmp_path, config, frames) / "frames.csv").read_bytes()
+    assert b"\r" not in data and data.count(b"\n") == len(frames) + 1

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from tauframe.core.types import CameraModel, FloatArray
 
@@ -39,6 +39,15 @@ class CameraConfig(BaseModel):
     noise_std: float = Field(0.0, ge=0.0, description="Gaussian image noise, grey levels")
     near_m: float = Field(0.05, gt=0.0)
     far_m: float = Field(100.0, gt=0.0)
+
+    @field_validator("far_m")
+    @classmethod
+    def _beyond_near(cls, far: float, info: ValidationInfo) -> float:
+        """near >= far inverts the depth buffer: every true depth (and tau) is wrong."""
+        near = info.data.get("near_m")
+        if near is not None and far <= near:
+            raise ValueError(f"must be greater than near_m ({near:g})")
+        return far
 
 
 def intrinsics(cfg: CameraConfig) -> CameraModel:

@@ -6,8 +6,10 @@ each one's definition sits in one place (docs/simulation.md repeats them).
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,15 +43,31 @@ class Episode:
         if self._wall_start is not None and self._wall_end is None:
             self._wall_end = time.perf_counter()
 
-    def move(self, p0: tuple[float, float], p1: tuple[float, float], t: float) -> str | None:
+    def move(
+        self,
+        p0: tuple[float, float],
+        p1: tuple[float, float],
+        t: float,
+        path: Sequence[tuple[float, float]] = (),
+    ) -> str | None:
         """Account for a step p0 -> p1 ending at sim time t; returns the outcome if the
-        episode ended (goal line crossed, or the robot came within its radius of a wall)."""
+        episode ended. ``path`` is the swept path between them (the unicycle's arc as
+        chords, the skid-steer's physics steps); without it, the straight segment.
+        The robot collided if any point of the path came within its radius of a wall
+        (not only the end pose: a fast step can cross a wall), and reached the goal
+        if the path crossed the goal line before any such contact."""
+        pts = [p0, *path] if path else [p0, p1]
+        if pts[-1] != p1:
+            pts.append(p1)
         self.sim_time = t
-        self.path_length += math.dist(p0, p1)
-        clearance = self._observe(*p1)
-        if clearance < self.radius:
+        self.path_length += sum(math.dist(a, b) for a, b in itertools.pairwise(pts))
+        self._observe(*p1)
+        swept = self.world.sweep(pts, self.radius)
+        self.min_wall_distance = min(self.min_wall_distance, swept.clearance)
+        goal = self.world.goal_crossing(pts)
+        if swept.contact is not None and (goal is None or swept.contact <= goal):
             self.outcome = "collision"
-        elif self.world.crossed_goal(p0, p1):
+        elif goal is not None:
             self.outcome = "goal"
         return self.outcome
 

@@ -6,7 +6,9 @@ neither renderer can draw a mesh given inline. An OBJ slab whose long faces carr
 UVs spanning the whole texture renders the same in TinyRenderer and in EGL.
 
 Files are keyed by a hash of everything that shapes them, so a second run with the
-same world and seed reuses them and two different worlds never collide.
+same world and seed reuses them and two different worlds never collide. Each entry
+carries a manifest of its files' sizes and hashes, checked before every use: a
+damaged entry (a truncated PNG, a disk that filled up) is rebuilt, not rendered.
 """
 
 from __future__ import annotations
@@ -111,17 +113,42 @@ def slab_obj(length: float, thickness: float, height: float, texture_name: str) 
 
 
 def write_slab(folder: Path, stem: str, size: tuple[float, float, float], texture: Image) -> Path:
-    """Write ``stem``.obj/.mtl/.png into ``folder`` unless already there; returns the OBJ."""
+    """Write ``stem``.obj/.mtl/.png into ``folder`` unless a verified copy is there
+    (:func:`slab_ok`); returns the OBJ. The manifest is written last: it marks the
+    entry complete."""
     folder.mkdir(parents=True, exist_ok=True)
     obj = folder / f"{stem}.obj"
     png = folder / f"{stem}.png"
-    if obj.is_file() and png.is_file():
+    if slab_ok(folder, stem):
         return obj
     write_png(png, texture)
     mtl = f"newmtl wall\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nmap_Kd {png.name}\n"
     _write_text(folder / f"{stem}.mtl", mtl)
-    _write_text(obj, slab_obj(*size, texture_name=png.name))  # last: it marks completion
+    _write_text(obj, slab_obj(*size, texture_name=png.name))
+    files = {f.name: _digest(f) for f in (png, folder / f"{stem}.mtl", obj)}
+    _write_text(folder / f"{stem}.json", json.dumps(files, sort_keys=True))
     return obj
+
+
+def slab_ok(folder: Path, stem: str) -> bool:
+    """Whether the cache entry ``stem`` is whole: its manifest lists each file's size
+    and SHA-256, and every file still has them. A truncated or damaged PNG loads in
+    pybullet as a blank wall with only a warning of its own (a featureless wall
+    changes the experiment silently), so anything else is rebuilt."""
+    try:
+        files = json.loads((folder / f"{stem}.json").read_text())
+        return (
+            isinstance(files, dict)
+            and len(files) == 3
+            and all(_digest(folder / name) == list(want) for name, want in files.items())
+        )
+    except (OSError, ValueError, TypeError):
+        return False
+
+
+def _digest(path: Path) -> list[Any]:
+    data = path.read_bytes()
+    return [len(data), hashlib.sha256(data).hexdigest()]
 
 
 def _write_text(path: Path, text: str) -> None:

@@ -4,8 +4,12 @@ Time is the platform's own clock: frame k is rendered at t = k / fps, after whic
 the pipeline's command (``apply``) drives the robot for the next 1 / fps. The flow
 the pipeline measures at frame k therefore comes from the motion between k-1 and
 k, and the frame's truth (``omega``, ``v_forward``) describes that same motion.
-The episode ends at the goal line, at a collision (the robot's centre closer to a
-wall than its radius, or any contact of the dynamic body) or at ``max_time_s``.
+The episode ends at the goal line, at a collision (the path the robot's centre
+swept since the last frame came closer to a wall than its radius, or any contact of
+the dynamic body; a goal line crossed after such a point does not count) or at
+``max_time_s``. A world the robot does not fit in (narrower than its diameter, a
+start pose within its radius of a wall) is refused when the platform is built and by
+``tauframe validate`` (:meth:`PybulletPlatform.check`).
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from tauframe.core.types import Command, FloatArray, Frame, IntArray, Truth
-from tauframe.errors import UserError
+from tauframe.errors import ConfigError, UserError
 
 from . import camera as cam
 from .episode import Episode
@@ -30,6 +34,7 @@ from .renderer import Connection, connect
 from .robot import RobotConfig, SkidSteer, Unicycle
 from .scene import Scene
 from .textures import TextureConfig, shape_density
+from .tiles import check_textures
 from .worlds import World, WorldConfig, build_world
 
 
@@ -49,6 +54,40 @@ class PybulletConfig(BaseModel):
     max_time_s: float = Field(120.0, gt=0.0, description="episode time limit (sim time)")
     segmentation: bool = Field(False, description="render the per-pixel body mask as truth")
     cache_dir: str | None = Field(None, description="textures and meshes; default ~/.cache")
+
+
+def start_pose(c: PybulletConfig, world: World) -> tuple[float, float, float]:
+    """The world's start pose moved by the configured and seeded (jitter) offsets."""
+    r = c.robot
+    rng = np.random.default_rng([c.seed, 7])
+    offset = r.start_offset_m + rng.uniform(-1, 1) * r.jitter_offset_m
+    dyaw = r.start_yaw_rad + rng.uniform(-1, 1) * r.jitter_yaw_rad
+    x, y, yaw = world.start
+    return x - offset * math.sin(yaw), y + offset * math.cos(yaw), yaw + dyaw
+
+
+def check_fit(c: PybulletConfig, world: World, start: tuple[float, float, float]) -> None:
+    """A robot that cannot fit (a corridor narrower than it, a start pose in or
+    against a wall) would "collide" at its first frame with exit 0: refused here."""
+    radius = c.robot.radius_m
+    if world.width is not None and world.width < 2 * radius:
+        where = f"{c.world.file}: width_m" if c.world.file else "platform.world.width_m"
+        raise ConfigError(
+            [
+                f"{where}: {world.width:g} m is narrower than the robot"
+                f" ({2 * radius:g} m across: platform.robot.radius_m = {radius:g})"
+            ]
+        )
+    clearance = world.wall_distance(start[0], start[1])
+    if clearance < radius:
+        where = f"{c.world.file}: start" if c.world.file else "platform.robot.start_offset_m"
+        raise ConfigError(
+            [
+                f"{where}: the start pose ({start[0]:.3g}, {start[1]:.3g}) is {clearance:.3g} m"
+                f" from a wall, closer than the robot's radius {radius:g} m (with its"
+                f" start offset and jitter up to {c.robot.jitter_offset_m:g} m)"
+            ]
+        )
 
 
 @dataclass(frozen=True)
@@ -72,7 +111,9 @@ class PybulletPlatform:
         self.config = c = config
         self.world: World = build_world(c.world)
         self.camera = cam.intrinsics(c.camera)
-        self.start = self._start_pose()
+        self.start = start_pose(c, self.world)
+        check_fit(c, self.world, self.start)
+        check_textures(self.world, c.texture, c.world)  # a 1e12 m wall: refused, not built
         self.total_frames: int | None = math.ceil(c.max_time_s * c.camera.fps) + 1
         self.episode = Episode(self.world, c.robot.radius_m)
         self._conn: Connection | None = None
@@ -85,13 +126,13 @@ class PybulletPlatform:
         self._renderer: str | None = None  # known once entered, kept after exit
         self._renderer_note: str | None = None
 
-    def _start_pose(self) -> tuple[float, float, float]:
-        r = self.config.robot
-        rng = np.random.default_rng([self.config.seed, 7])
-        offset = r.start_offset_m + rng.uniform(-1, 1) * r.jitter_offset_m
-        dyaw = r.start_yaw_rad + rng.uniform(-1, 1) * r.jitter_yaw_rad
-        x, y, yaw = self.world.start
-        return x - offset * math.sin(yaw), y + offset * math.cos(yaw), yaw + dyaw
+    @classmethod
+    def check(cls, config: PybulletConfig) -> None:
+        """What ``tauframe validate`` checks without connecting to pybullet: the world
+        (a world file is read) and that the robot fits in it at its start pose."""
+        world = build_world(config.world)
+        check_fit(config, world, start_pose(config, world))
+        check_textures(world, config.texture, config.world)
 
     # -- lifecycle -----------------------------------------------------------------
     def __enter__(self) -> PybulletPlatform:
@@ -165,7 +206,7 @@ class PybulletPlatform:
                 k += 1
                 st = robot.state()
                 t = k * dt
-                outcome = self.episode.move(p0, (st.x, st.y), t)
+                outcome = self.episode.move(p0, (st.x, st.y), t, robot.path)
                 if outcome is None and robot.in_contact(self._scene.wall_bodies):
                     outcome = self.episode.outcome = "collision"
                 if outcome is None and t >= self.config.max_time_s - 1e-9:

@@ -23,6 +23,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from tauframe.core.types import FloatArray
 
+from .swept import arc_chords
+
 
 class SkidSteerConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -85,9 +87,15 @@ class Unicycle:
         self.x, self.y, self.yaw = x, y, yaw
         self.v = 0.0
         self.u = 0.0
+        #: the last step's swept path, after its start: chords of the arc, end pose last
+        self.path: list[tuple[float, float]] = []
 
     def step(self, v: float, u: float, dt: float) -> None:
-        self.x, self.y, self.yaw = unicycle_step(self.x, self.y, self.yaw, v, u, dt)
+        n = arc_chords(v, u, dt)
+        x, y, th = self.x, self.y, self.yaw
+        self.path = [unicycle_step(x, y, th, v, u, dt * k / n)[:2] for k in range(1, n)]
+        self.x, self.y, self.yaw = unicycle_step(x, y, th, v, u, dt)
+        self.path.append((self.x, self.y))
         self.v, self.u = v, u
 
     def state(self) -> State:
@@ -158,6 +166,8 @@ class SkidSteer:
             p.setJointMotorControl2(self.body, j, p.VELOCITY_CONTROL, targetVelocity=0, force=0)
         self.v = 0.0
         self.u = 0.0
+        #: the last step's swept path: the body's position after each physics step
+        self.path: list[tuple[float, float]] = []
 
     def step(self, v: float, u: float, dt: float) -> None:
         p, cfg = self.p, self.cfg
@@ -176,8 +186,11 @@ class SkidSteer:
         )
         n = max(1, round(dt * cfg.physics_hz))
         p.setTimeStep(dt / n)
+        self.path = []
         for _ in range(n):
             p.stepSimulation()
+            pos = p.getBasePositionAndOrientation(self.body)[0]
+            self.path.append((float(pos[0]), float(pos[1])))
         self.v, self.u = v, u
 
     def state(self) -> State:

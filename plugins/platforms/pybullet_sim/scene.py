@@ -26,13 +26,13 @@ import numpy as np
 
 from tauframe.core.types import FloatArray, Image
 
-from .meshes import write_slab
+from .meshes import slab_ok, write_slab
 from .renderer import quiet_fds
-from .textures import TextureConfig, texture_width, wall_texture
+from .textures import TextureConfig, texture_size, texture_width, wall_texture
+from .tiles import MAX_TEXTURE_PX, add_tiled_wall, needs_tiles
 from .worlds import Wall, World
 
 Texturing = Literal["uv", "projective"]
-MAX_TEXTURE_PX = 16384  # GL_MAX_TEXTURE_SIZE of llvmpipe (and of most GPUs)
 LIGHT_DIRECTION = [0.4, 0.25, 1.0]
 
 
@@ -120,7 +120,8 @@ class Scene:
     ) -> None:
         self.p = client
         self.world = world
-        self.projector = choose_projector(world) if texturing == "projective" else None
+        projective = texturing == "projective" and not needs_tiles(world, texture)
+        self.projector = choose_projector(world) if projective else None
         self.texturing: Texturing = "projective" if self.projector is not None else "uv"
         self.folder = folder
         self.wall_bodies: list[int] = []
@@ -131,11 +132,14 @@ class Scene:
 
     def _add_wall(self, i: int, wall: Wall, cfg: TextureConfig, seed: int) -> int:
         p = self.p
+        if max(texture_size(cfg, wall.length, wall.height)) > MAX_TEXTURE_PX:  # 400 m walls
+            wcfg = cfg.model_copy(update={"kind": "featureless"}) if i in cfg.blank_walls else cfg
+            return add_tiled_wall(p, self.folder, i, wall, wcfg, wall_seed(seed, i))
         size = (wall.length, wall.thickness, wall.height)
         uv_stem = f"wall{i}"
         stem = uv_stem if self.projector is None else f"wall{i}_projective"
         obj = self.folder / f"{stem}.obj"
-        if not obj.is_file():
+        if not slab_ok(self.folder, stem):
             blank = cfg.model_copy(update={"kind": "featureless"})
             wcfg = blank if i in cfg.blank_walls else cfg
             tex = wall_texture(wcfg, wall.length, wall.height, wall_seed(seed, i))

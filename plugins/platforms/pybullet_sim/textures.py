@@ -53,8 +53,7 @@ def shape_density(cfg: TextureConfig) -> float:
 
 def wall_texture(cfg: TextureConfig, length_m: float, height_m: float, seed: int) -> Image:
     """A grey texture covering a whole wall face (rows = height, top row = top of wall)."""
-    w = texture_width(length_m * cfg.px_per_m)
-    h = max(2, round(height_m * cfg.px_per_m))
+    w, h = texture_size(cfg, length_m, height_m)
     img = np.full((h, w), cfg.background, np.uint8)
     rng = np.random.default_rng(seed)
     lo, hi = cfg.ink
@@ -64,6 +63,11 @@ def wall_texture(cfg: TextureConfig, length_m: float, height_m: float, seed: int
     elif cfg.kind == "posters":
         _posters(img, cfg, rng, lo, hi, length_m * height_m)
     return img
+
+
+def texture_size(cfg: TextureConfig, length_m: float, height_m: float) -> tuple[int, int]:
+    """(width, height) in pixels of a wall's whole texture."""
+    return texture_width(length_m * cfg.px_per_m), max(2, round(height_m * cfg.px_per_m))
 
 
 def texture_width(px: float) -> int:

@@ -10,6 +10,7 @@ corners so the faces meet exactly and nothing visible overlaps.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -20,6 +21,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from tauframe.core.types import FloatArray
 from tauframe.errors import DataError
+
+from .swept import Slabs, Sweep, goal_crossing, slabs, sweep
 
 Point = tuple[float, float]
 
@@ -84,30 +87,27 @@ class World:
     width: float | None = None
 
     @cached_property
-    def _slabs(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Per wall: start point, unit direction, length, half thickness (vectorised)."""
-        a = np.array([w.a for w in self.walls], float).reshape(-1, 2)
-        b = np.array([w.b for w in self.walls], float).reshape(-1, 2)
-        length = np.linalg.norm(b - a, axis=1)
-        d = (b - a) / np.maximum(length, 1e-12)[:, None]
-        half = np.array([w.thickness / 2 for w in self.walls], float)
-        return a, d, length, half
+    def slabs(self) -> Slabs:
+        """The walls as slabs in their own frames (vectorised distances)."""
+        return slabs([(w.a, w.b, w.thickness) for w in self.walls])
 
     def wall_distance(self, x: float, y: float) -> float:
         """Distance from a point to the nearest wall surface (0 inside a wall)."""
         if not self.walls:
             return math.inf
-        a, d, length, half = self._slabs
-        rel = np.array([x, y]) - a
-        along = rel[:, 0] * d[:, 0] + rel[:, 1] * d[:, 1]
-        across = rel[:, 1] * d[:, 0] - rel[:, 0] * d[:, 1]
-        dx = np.maximum(0.0, np.maximum(-along, along - length))
-        dy = np.maximum(0.0, np.abs(across) - half)
-        return float(np.hypot(dx, dy).min())
+        return float(self.slabs.point_distance(np.array([x, y], float)).min())
+
+    def sweep(self, path: Sequence[Point], radius: float) -> Sweep:
+        """Clearance and first contact along a swept path (see :mod:`.swept`)."""
+        return sweep(self.slabs, path, radius)
+
+    def goal_crossing(self, path: Sequence[Point]) -> float | None:
+        """Where along the path it first crosses the goal segment, or None."""
+        return goal_crossing(path, *self.goal)
 
     def crossed_goal(self, p0: Point, p1: Point) -> bool:
         """Whether the move p0 -> p1 crosses the goal segment."""
-        return _segments_cross(p0, p1, *self.goal)
+        return goal_crossing([p0, p1], *self.goal) is not None
 
     def straight_offset(self, x: float, y: float) -> float | None:
         """Signed lateral offset (left +) from the centre line where the point is on a
@@ -144,15 +144,6 @@ class World:
             "centreline": [[r(v) for v in p] for p in self.centreline] if self.centreline else None,
             "width_m": self.width,
         }
-
-
-def _segments_cross(p0: Point, p1: Point, q0: Point, q1: Point) -> bool:
-    def orient(a: Point, b: Point, c: Point) -> float:
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-
-    d1, d2 = orient(q0, q1, p0), orient(q0, q1, p1)
-    d3, d4 = orient(p0, p1, q0), orient(p0, p1, q1)
-    return d1 * d2 <= 0 and d3 * d4 <= 0 and (d1 != d2)
 
 
 # --- construction ----------------------------------------------------------------
@@ -263,23 +254,31 @@ def load_world_file(path: Path, cfg: WorldConfig) -> World:
         raise DataError(f"platform.world.file: {exc.problems[0]}") from None
 
     def numbers(key: str, shape: tuple[int, ...]) -> FloatArray:
+        want = "x".join("N" if s < 0 else str(s) for s in shape) + " finite numbers"
+        want = want if shape else "one finite number"
         try:
             arr = np.array(data[key], dtype=float)
         except KeyError:
             raise DataError(f"{path}: {key}: required key is missing") from None
         except (TypeError, ValueError):
-            raise DataError(f"{path}: {key}: expected numbers") from None
+            raise DataError(f"{path}: {key}: expected {want} (rows of one length)") from None
         ok = arr.ndim == len(shape) and all(
             s < 0 or s == n for s, n in zip(shape, arr.shape, strict=True)
         )
-        if not ok or not np.isfinite(arr).all():
-            want = "x".join("N" if s < 0 else str(s) for s in shape)
-            raise DataError(f"{path}: {key}: expected {want} finite numbers, got {arr.shape}")
+        if not ok:
+            got = "x".join(str(n) for n in arr.shape) or "one number"
+            raise DataError(f"{path}: {key}: expected {want}, got {got}")
+        if not np.isfinite(arr).all():
+            at = np.argwhere(~np.isfinite(arr))[0]
+            where = ".".join(str(int(i)) for i in at)
+            bad = arr[tuple(at)]
+            raise DataError(f"{path}: {key}.{where}: must be a finite number (got {bad})")
         return arr
 
-    extra = sorted(set(data) - {"walls", "start", "goal", "centreline", "width_m"})
+    keys = ("walls", "start", "goal", "centreline", "width_m")
+    extra = sorted(set(map(str, data)) - set(keys))
     if extra:
-        raise DataError(f"{path}: unknown key {extra[0]!r} (walls, start, goal, centreline)")
+        raise DataError(f"{path}: unknown key {extra[0]!r} (expected {', '.join(keys)})")
     segs = numbers("walls", (-1, 4))
     t, h = cfg.wall_thickness_m, cfg.wall_height_m
     walls = tuple(Wall((s[0], s[1]), (s[2], s[3]), t, h) for s in segs)
@@ -289,7 +288,9 @@ def load_world_file(path: Path, cfg: WorldConfig) -> World:
     start = numbers("start", (3,))
     goal = numbers("goal", (2, 2))
     centre = numbers("centreline", (-1, 2)) if "centreline" in data else None
-    width = float(data["width_m"]) if "width_m" in data else None
+    width = float(numbers("width_m", ())) if "width_m" in data else None
+    if width is not None and width <= 0:
+        raise DataError(f"{path}: width_m: must be > 0 (got {width:g})")
     return World(
         "file",
         walls,

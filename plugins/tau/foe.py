@@ -1,0 +1,211 @@
+"""The focus of expansion (FOE) of the translational flow, as a tau centre.
+
+tau = |r| / |dr/dt| needs r measured from the point the translational flow
+radiates from. That is the principal point only when the camera moves along its
+optical axis; a camera mounted a little off the direction of travel, a car's
+heading during a turn or pitching over a bump moves it, and near it, where r is
+small, a centre that is off by a few pixels biases tau the most (the centre ROI).
+
+Each feature's derotated flow v at p lies on a line through the FOE e, so
+n . (e - p) = 0 with n the unit normal of v. :func:`estimate_foe` intersects these
+lines robustly: RANSAC over pairs of lines (inliers: the angle between v and
+p - e below ``inlier_deg``, all expanding or all contracting), then a least-squares
+refit on the inliers that minimises the angular residuals (n . (e - p) / |p - e|,
+each weighted by the inverse of their spread) with a prior (``prior_px``: its
+standard deviation). With too few moving
+features or too few inliers (a camera that only rotates, a frame of noise), or a
+result far from the principal point, it falls back to the prior.
+
+One frame's FOE is noisy: a residual rotation of a twentieth of a degree moves the
+lines of the far, slow features by degrees. The direction of travel changes
+slowly, so :class:`FoeCentre` smooths it over frames (``smoothing``) and uses the
+smoothed value as the next frame's prior; the first prior is the principal point.
+On kitti_turn_seq (derotated with the poses' angular velocity) this puts the
+centre 8.0 px (median over frames) from the image of the poses' translation
+direction, where the principal point is 11.9 px off (that direction, from ~1 m of
+travel per frame, is itself uncertain by a few pixels).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from tauframe.core.geometry import Centre, Form, centre_point, flow_terms
+from tauframe.core.types import CameraModel, FloatArray, Flow
+
+
+class FoeSettings(BaseModel):
+    """How ``centre: foe`` finds the focus of expansion."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    inlier_deg: float = Field(
+        2.0, gt=0.0, lt=90.0, description="a feature whose flow points more than this off e is out"
+    )
+    min_flow_px: float = Field(
+        2.0, ge=0.0, description="features that moved less than this (px per frame) are not used"
+    )
+    min_features: int = Field(20, ge=2, description="fewer moving features: the prior")
+    min_inlier_fraction: float = Field(
+        0.5, gt=0.0, le=1.0, description="fewer inliers than this fraction: the prior"
+    )
+    prior_px: float = Field(
+        30.0, gt=0.0, description="standard deviation of the prior (px): the last FOE"
+    )
+    max_offset: float = Field(
+        0.5,
+        gt=0.0,
+        description="an FOE further than this many image widths from the principal point:"
+        " the prior",
+    )
+    smoothing: float = Field(
+        0.3, gt=0.0, le=1.0, description="weight of a new frame's FOE (1: no memory)"
+    )
+    iterations: int = Field(100, ge=1, description="RANSAC hypotheses (seeded: reproducible)")
+
+
+class CentreConfig(BaseModel):
+    """Where a tau stage measures r from, and which features agree with it."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    centre: Literal["principal_point", "image_centre", "foe"] = Field(
+        "principal_point",
+        description="r from here; the paper used the image centre; foe: the focus of"
+        " expansion of the (derotated) flow, principal point as prior and fallback",
+    )
+    foe: FoeSettings = Field(default_factory=FoeSettings, description="centre: foe")
+    derotate: bool = Field(False, description="subtract rotational flow when omega is known")
+    reject_deg: float | None = Field(
+        None,
+        gt=0.0,
+        lt=180.0,
+        description="drop features whose derotated flow points more than this off the"
+        " radial direction about the centre (moving objects, bad tracks; in n_dropped)",
+    )
+
+
+def estimate_foe(
+    points: FloatArray,
+    v: FloatArray,
+    prior: FloatArray,
+    s: FoeSettings,
+    dt: float = 1.0,
+    width: float = 1.0,
+    anchor: FloatArray | None = None,
+) -> tuple[FloatArray, bool]:
+    """The FOE of flow ``v`` (px/s) at ``points``, and whether it was found (else the
+    ``prior``). ``dt`` turns ``min_flow_px`` into a speed; an FOE further than
+    ``max_offset * width`` from ``anchor`` (default: the prior) is not believed."""
+    speed = np.hypot(v[:, 0], v[:, 1])
+    moving = np.isfinite(speed) & (speed * dt > s.min_flow_px)
+    p, u = points[moving], v[moving] / speed[moving, None]
+    if len(p) < s.min_features:
+        return prior, False
+    n = np.stack([-u[:, 1], u[:, 0]], axis=1)  # unit normals of the flow lines
+    best, best_in = prior, _inliers(p, u, prior, s)
+    rng = np.random.default_rng(0)
+    pairs = rng.integers(0, len(p), size=(s.iterations, 2))
+    for i, j in pairs:
+        A = np.stack([n[i], n[j]])
+        if i == j or abs(float(np.linalg.det(A))) < 1e-3:
+            continue  # parallel lines cross nowhere useful
+        e = np.linalg.solve(A, np.array([n[i] @ p[i], n[j] @ p[j]]))
+        inl = _inliers(p, u, e, s)
+        if inl.sum() > best_in.sum():
+            best, best_in = e, inl
+    if best_in.sum() < max(s.min_inlier_fraction * len(p), 2):
+        return prior, False
+    e = best
+    for _ in range(3):  # angular least squares: weights 1 / |p - e|, refreshed
+        d = np.maximum(np.linalg.norm(p[best_in] - e, axis=1), 1.0)
+        A = n[best_in] / d[:, None]
+        b = np.einsum("ij,ij->i", n[best_in], p[best_in]) / d
+        # the angles' own spread weighs them against the prior (radians; floor 0.05 deg)
+        sigma = max(float(np.sqrt(np.mean((A @ e - b) ** 2))), 1e-3)
+        A = np.vstack([A / sigma, np.eye(2) / s.prior_px])
+        b = np.concatenate([b / sigma, prior / s.prior_px])
+        e = np.linalg.lstsq(A, b, rcond=None)[0]
+    anchor = prior if anchor is None else anchor
+    if not np.isfinite(e).all() or np.linalg.norm(e - anchor) > s.max_offset * width:
+        return prior, False
+    found: FloatArray = e
+    return found, True
+
+
+def _inliers(p: FloatArray, u: FloatArray, e: FloatArray, s: FoeSettings) -> np.ndarray:
+    """Features whose flow direction points along p - e (expanding) or along e - p
+    (contracting), whichever is the larger group."""
+    rel = p - e
+    dist = np.maximum(np.linalg.norm(rel, axis=1), 1e-9)
+    cos = np.einsum("ij,ij->i", rel, u) / dist
+    limit = math.cos(math.radians(s.inlier_deg))
+    out: np.ndarray = cos > limit if (cos > limit).sum() >= (cos < -limit).sum() else cos < -limit
+    return out
+
+
+class FoeCentre:
+    """The tau centre of one estimator: a fixed point, or (``foe``) the smoothed focus
+    of expansion, which is why it keeps state between frames."""
+
+    def __init__(self, centre: str, settings: FoeSettings) -> None:
+        self.centre = centre
+        self.settings = settings
+        self.foe: FloatArray | None = None  # the FOE used for the last frame
+
+    def terms(
+        self, flow: Flow, camera: CameraModel, form: Form, omega: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray]:
+        """:func:`~tauframe.core.geometry.flow_terms` with ``centre: foe`` too: r from
+        the FOE of the (derotated) flow, the principal point as first prior and
+        fallback."""
+        fixed: Centre = "image_centre" if self.centre == "image_centre" else "principal_point"
+        r, v = flow_terms(flow, camera, fixed, form, omega)
+        if self.centre != "foe" or not len(flow):
+            return r, v
+        s = self.settings
+        pp = centre_point(camera, "principal_point")
+        prior = pp if self.foe is None else self.foe
+        mid = (flow.points0 + flow.points) / 2.0
+        got, found = estimate_foe(mid, v, prior, s, flow.dt or 1.0, float(camera.width), pp)
+        if found:
+            self.foe = got if self.foe is None else (1 - s.smoothing) * self.foe + s.smoothing * got
+        foe = self.foe if self.foe is not None else pp
+        return r + (pp - foe), v
+
+
+def consistent(r: FloatArray, v: FloatArray, dt: float, reject_deg: float | None) -> np.ndarray:
+    """Features whose (derotated) flow agrees with the translational field about the
+    centre: pointing along r (or all along -r, for a receding camera) within
+    ``reject_deg``. A moving object or a bad track points elsewhere; features that
+    moved less than a pixel cannot be judged and are kept. None: keep all."""
+    ok = np.ones(len(r), dtype=bool)
+    if reject_deg is None or not len(r):
+        return ok
+    norm = np.hypot(r[:, 0], r[:, 1]) * np.hypot(v[:, 0], v[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos = np.einsum("ij,ij->i", r, v) / norm
+    judged = np.isfinite(cos) & (np.hypot(v[:, 0], v[:, 1]) * (dt or 1.0) > 1.0)
+    limit = math.cos(math.radians(reject_deg))
+    sign = 1.0 if (cos[judged] > 0).sum() >= (cos[judged] < 0).sum() else -1.0
+    ok[judged] = sign * cos[judged] > limit
+    return ok
+
+
+class Centred:
+    """What both tau stages share: the config, and r and v from their centre (the
+    FOE's state lives here, one per stage and run)."""
+
+    def __init__(self, config: CentreConfig) -> None:
+        self.config = config
+        self.centre = FoeCentre(config.centre, config.foe)
+
+    def terms(
+        self, flow: Flow, camera: CameraModel, omega: FloatArray | None, form: Form
+    ) -> tuple[FloatArray, FloatArray]:
+        derotate = omega if self.config.derotate else None
+        return self.centre.terms(flow, camera, form, derotate)
