@@ -1,5 +1,5 @@
-"""Replay of recorded frames (open loop): image folders, videos, KITTI-style folders,
-TUM RGB-D and EuRoC/ASL folders (:mod:`.datasets`).
+"""Replay of recorded frames (open loop): image folders, videos (:mod:`.videos`),
+KITTI-style folders, TUM RGB-D and EuRoC/ASL folders (:mod:`.datasets`).
 
 It yields the recorded frames with their timestamps and whatever ground truth came
 with them, and records the commands the pipeline would have sent. A KITTI folder
@@ -20,12 +20,10 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
-import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -54,8 +52,8 @@ from tauframe.io.datafiles import (
     unreadable,
 )
 
-from .avi_index import AviIndex, read_avi_index
 from .datasets import DatasetReplay, detect, open_euroc, open_tum
+from .videos import VideoReader, open_video
 
 
 class ReplayConfig(BaseModel):
@@ -87,9 +85,6 @@ class ReplayConfig(BaseModel):
 
 
 log = logging.getLogger(__name__)
-#: a video's frame count is the container's claim; give up after this many
-#: undecodable frames in a row rather than trust a count that may be wrong
-MAX_VIDEO_FAILURES = 30
 
 
 class ReplayPlatform(OpenLoopPlatform):
@@ -286,45 +281,11 @@ class ReplayPlatform(OpenLoopPlatform):
         return float(self._times[i]) if self._times is not None else i / self.config.fps
 
     def _video_frames(self) -> Iterator[Frame]:
-        # FFmpeg reports each damaged packet on stderr; the replay reports bad frames itself
-        os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
-        cap = cv2.VideoCapture(str(self.path))
-        if not cap.isOpened():
-            raise DataError(f"platform.path: {self.path}: OpenCV cannot open this video")
-        fps = cap.get(cv2.CAP_PROP_FPS)
-        if not math.isfinite(fps) or fps <= 0:
-            fps = self.config.fps
-        claimed = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))  # the container's word; <= 0: unknown
-        # an AVI's index says which frames are really there: the decoder skips lost
-        # chunks silently and would number every later frame too low
-        index = read_avi_index(self.path)
-        claimed = index.frames if index is not None else claimed
         c = self.config
         camera: CameraModel | None = None
         previous: tuple[int, float] | None = None
-        failed: list[int] = []  # undecodable frames since the last good one
-        i = -1
-        reads = 0
-        end = 0  # frames 0 .. end-1 decoded or damaged-but-followed
-        try:
-            while (c.stop is None or i + 1 < c.stop) and len(failed) < MAX_VIDEO_FAILURES:
-                ok, bgr = cap.read()
-                position = video_position(index, reads)
-                failed += range(i + 1, position)  # lost chunks (an AVI index's word)
-                i, reads = position, reads + 1
-                ok = ok and not (index is not None and i in index.damaged)
-                if not ok:
-                    if i >= claimed:
-                        break
-                    failed.append(i)
-                    continue
-                for k in failed:  # a later frame decoded: these were damaged, not the end
-                    if self._selected(k):
-                        self._bad(f"{self.path}: frame {k}: cannot decode this frame (corrupt?)")
-                failed, end = [], i + 1
-                if not self._selected(i):
-                    continue
-                grey = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY) if bgr.ndim == 3 else bgr
+        with open_video(self.path, c.fps) as video:
+            for i, grey in video.frames(c.stop, self._selected, self._bad):
                 if not self._fits(camera, grey, i, self.path):
                     continue
                 camera = camera or self._camera(grey.shape[1], grey.shape[0])
@@ -333,14 +294,13 @@ class ReplayPlatform(OpenLoopPlatform):
                         f"platform.timestamps: {len(self._times)} entries, but {self.path}"
                         f" has more frames; counts must match"
                     )
-                t = float(self._times[i]) if self._times is not None else i / fps
+                t = float(self._times[i]) if self._times is not None else i / video.fps
                 if not self._in_order(previous, t, i, self.path):
                     continue
                 previous = (i, t)
                 yield Frame(i, t, grey, camera)
-        finally:
-            cap.release()
-        self._truncated(end, claimed)
+        self._truncated(video)
+        end = video.end
         if previous is None:
             if c.start >= end > 0:
                 raise DataError(f"platform.start: {c.start} is past the last of {end} video frames")
@@ -355,21 +315,17 @@ class ReplayPlatform(OpenLoopPlatform):
         c = self.config
         return i >= c.start and (i - c.start) % c.stride == 0 and (c.stop is None or i < c.stop)
 
-    def _truncated(self, end: int, claimed: int) -> None:
-        """A video that ends well before the frame count its container claims (some
-        containers estimate the count, hence the 1 % tolerance)."""
-        stop = min(claimed, self.config.stop or claimed)
-        missing = [k for k in range(end, stop) if self._selected(k)]
-        if claimed - end <= max(1, claimed // 100) or not missing:
+    def _truncated(self, video: VideoReader) -> None:
+        """A video that ends well before its claimed frame count: an error, or (``on_bad_frame:
+        skip``) one warning line and every selected frame it lost counted as skipped."""
+        found = video.truncation(self.config.stop, self._selected)
+        if found is None:
             return
-        problem = (
-            f"{self.path}: frame {end}: the video ends here but claims {claimed} frames"
-            " (truncated or corrupt?)"
-        )
+        problem, missing = found
         if not self._skip:
             raise DataError(problem)
-        self.skipped += len(missing)
-        log.warning("%s; %d frames skipped (on_bad_frame: skip)", problem, len(missing))
+        self.skipped += missing
+        log.warning("%s; %d frames skipped (on_bad_frame: skip)", problem, missing)
 
     def apply(self, command: Command) -> None:
         self.commands.append((len(self.commands), command.v, command.u))
@@ -391,16 +347,6 @@ class ReplayPlatform(OpenLoopPlatform):
         if self._skip:
             return {"commands_logged": len(self.commands), "frames_skipped": self.skipped}
         return {"commands_logged": len(self.commands)}
-
-
-def video_position(index: AviIndex | None, n: int) -> int:
-    """The frame number of the decoder's ``n``-th read: n itself, or with an AVI
-    index the n-th frame whose chunk is there (after them, counting on)."""
-    if index is None:
-        return n
-    if n < len(index.readable):
-        return index.readable[n]
-    return index.frames + n - len(index.readable)
 
 
 @hookimpl

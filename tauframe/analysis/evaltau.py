@@ -51,7 +51,9 @@ def perception_config(
     """The pipeline config to evaluate; sections it lacks are the seed pipeline's, so
     ``--set tau.derotate=true`` works without a config file. Its platform is ignored
     (eval-tau supplies the frames) and defaults to a replay of PATH to validate."""
-    from tauframe.config.model import DEFAULTS, apply_overrides, read_yaml, validate
+    from tauframe.config.loader import read_yaml
+    from tauframe.config.model import DEFAULTS, validate
+    from tauframe.config.overrides import apply_overrides
 
     data: dict[str, Any] = read_yaml(Path(config)) if config else {}
     for section in PERCEPTION:

@@ -38,11 +38,12 @@ from tauframe.core.geometry import (
     to_camera,
     triangulate,
 )
-from tauframe.core.types import CameraModel, FloatArray
+from tauframe.core.types import CameraModel, FloatArray, checked_camera
 from tauframe.errors import DataError, UserError
 from tauframe.io.datafiles import (
     IMAGE_SUFFIXES,
     natural_key,
+    read_calib,
     read_image,
     read_numbers,
     read_times,
@@ -103,14 +104,11 @@ def load_sequence(
     calib = path / "calib.txt"
     P = read_numbers(calib, None) if calib.is_file() else None
     if camera is not None:
-        fx, fy, cx, cy = parse_camera(camera)
-    elif P is not None:
-        if P.shape[1] < 12:
-            raise DataError(f"{calib}: expected a 3x4 projection matrix (12 numbers) per line")
-        fx, fy, cx, cy = P[0, 0], P[0, 5], P[0, 2], P[0, 6]
+        cam = CameraModel(*parse_camera(camera), w, h)
+    elif P is not None:  # read as the replay reads it: a bad P0 names calib.txt and its line
+        cam = checked_camera(*read_calib(calib), w, h, f"{calib}: P0")
     else:
         raise DataError(f"{path}: no calib.txt; give the intrinsics with --camera FX,FY,CX,CY")
-    cam = CameraModel(float(fx), float(fy), float(cx), float(cy), w, h)
     times_file = path / "times.txt"
     times = read_times(times_file) if times_file.is_file() else np.arange(len(files)) / fps
     poses = None

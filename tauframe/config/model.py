@@ -1,4 +1,4 @@
-"""The YAML pipeline: loading, ``--set`` overrides, validation, one-line errors.
+"""The pipeline's config model, built from the registry, and loading a config with it.
 
 The pipeline model is built from the registry: each stage section is a union of the
 registered stages' config models, discriminated by ``type:``, so a third-party
@@ -9,11 +9,15 @@ plugin is installed. The model derives from
 :class:`~tauframe.config.settings.PipelineConfig`, the static type that ``load`` and
 ``validate`` return. pydantic is used here, at the boundary, and nowhere in the
 per-frame path.
+
+:func:`load` is the whole way from a file to a validated config: safe YAML with the
+line of every key (:mod:`tauframe.config.loader`), ``--set`` overrides
+(:mod:`tauframe.config.overrides`), validation, one line per problem
+(:mod:`tauframe.config.errors`).
 """
 
 from __future__ import annotations
 
-import copy
 import functools
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -23,7 +27,6 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from tauframe.config.errors import (
-    TOP,
     Lines,
     capped,
     dotted,
@@ -31,8 +34,9 @@ from tauframe.config.errors import (
     line_of,
     non_finite,
     too_large,
-    yaml_problem,
 )
+from tauframe.config.loader import read_mapping
+from tauframe.config.overrides import apply_overrides, section_defaults
 from tauframe.config.settings import PipelineConfig, RoiStageConfig, StageConfig
 from tauframe.core.stages import STAGE_KINDS
 from tauframe.errors import ConfigError
@@ -44,7 +48,6 @@ __all__ = ["Lines", "format_errors"]  # re-exported: callers format sub-config e
 SECTIONS = {k.section: k.kind for k in STAGE_KINDS if k.named is None}
 #: the seed pipeline's stage for a single-stage section that is left out
 DEFAULTS = {k.section: k.default for k in STAGE_KINDS if k.named is None and k.default}
-MAX_CONFIG_BYTES = 1_000_000
 
 
 @functools.lru_cache(maxsize=256)
@@ -110,239 +113,6 @@ def json_schema(registry: Registry) -> dict[str, Any]:
     return pipeline_model(registry).model_json_schema()
 
 
-# --- loading -------------------------------------------------------------------
-#
-# A config is data, never code, and a few hundred bytes of YAML must not be able to
-# hang or crash the loader: safe loading only (and any tag other than YAML's own
-# plain types is refused, naming its key), no more than MAX_DEPTH levels of nesting
-# (the composer recurses), and no more than MAX_NODES values once aliases are
-# counted as copies ("billion laughs": nine aliases of nine aliases of ... are
-# refused when the count passes the limit, before anything is expanded).
-
-MAX_DEPTH = 64
-MAX_NODES = 200_000
-_PLAIN = "tag:yaml.org,2002:"
-_ALLOWED_TAGS = {_PLAIN + t for t in ("str", "int", "float", "bool", "null", "map", "seq")}
-
-
-def _scan(text: str, source: str) -> None:
-    """Check depth, document count and the expanded size from the parser's events."""
-    depth = 0
-    count = 0  # values, with every alias counted as a copy of its anchor
-    sizes: dict[str, int] = {}
-    open_: list[tuple[str | None, int]] = []  # (anchor, count at start) per collection
-    documents = 0
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
-        anchor = getattr(event, "anchor", None)
-        if isinstance(event, yaml.DocumentStartEvent):
-            documents += 1
-            if documents > 1:
-                raise _located(source, text, event, "only one YAML document per config")
-        elif isinstance(event, yaml.AliasEvent):
-            if event.anchor not in sizes:
-                raise _located(source, text, event, f"alias *{event.anchor} has no anchor")
-            count += sizes[event.anchor]
-        elif isinstance(event, yaml.ScalarEvent):
-            count += 1
-            if anchor is not None:
-                sizes[anchor] = 1
-        elif isinstance(event, yaml.MappingStartEvent | yaml.SequenceStartEvent):
-            depth += 1
-            count += 1
-            open_.append((anchor, count))
-            if depth > MAX_DEPTH:
-                raise _located(source, text, event, f"nested deeper than {MAX_DEPTH} levels")
-        elif isinstance(event, yaml.MappingEndEvent | yaml.SequenceEndEvent):
-            depth -= 1
-            name, start = open_.pop()
-            if name is not None:
-                sizes[name] = count - start + 1
-        if count > MAX_NODES:
-            raise _located(
-                source,
-                text,
-                event,
-                f"more than {MAX_NODES} values (aliases counted as copies); refused",
-            )
-
-
-def _located(source: str, text: str, event: Any, what: str) -> ConfigError:
-    """A problem found at a parser event, as one line with its line and key path."""
-    exc = yaml.MarkedYAMLError(problem=what, problem_mark=event.start_mark)
-    line = yaml_problem(source, text[: event.start_mark.index], exc)
-    return ConfigError([line.replace("YAML syntax error", "YAML error", 1)])
-
-
-def _check_nodes(
-    node: Any, prefix: tuple[str, ...], source: str, out: dict[tuple[str, ...], int]
-) -> None:
-    """Tags, keys and the line of every key; a problem is one ConfigError line."""
-    where = f"{source}:{node.start_mark.line + 1}: {dotted(prefix)}"
-    if node.tag not in _ALLOWED_TAGS:
-        tag = str(node.tag).replace(_PLAIN, "!!")
-        raise ConfigError(
-            [
-                f"{where}: YAML error: tag {tag!r} is not allowed: a config holds plain data"
-                " (mappings, lists, strings, numbers, booleans, null)"
-            ]
-        )
-    if isinstance(node, yaml.MappingNode):
-        seen: dict[str, int] = {}
-        for key, value in node.value:
-            if not isinstance(key, yaml.ScalarNode) or key.tag == _PLAIN + "null":
-                what = "an empty (null) key" if isinstance(key, yaml.ScalarNode) else "a key"
-                at = f"{source}:{key.start_mark.line + 1}: {dotted(prefix)}"
-                raise ConfigError([f"{at}: YAML error: {what} that is not a name"])
-            name = str(key.value)
-            if not name.isprintable():
-                at = f"{source}:{key.start_mark.line + 1}: {dotted(prefix)}"
-                raise ConfigError([f"{at}: YAML error: key {name!r} has control characters"])
-            if name in seen and name != "<<":
-                raise ConfigError(
-                    [
-                        f"{source}:{key.start_mark.line + 1}: {dotted((*prefix, name))}:"
-                        f" YAML error: duplicate key (first on line {seen[name]})"
-                    ]
-                )
-            seen[name] = key.start_mark.line + 1
-            path = (*prefix, name)
-            out.setdefault(path, key.start_mark.line + 1)
-            _check_nodes(value, path, source, out)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, value in enumerate(node.value):
-            path = (*prefix, str(i))
-            out.setdefault(path, value.start_mark.line + 1)
-            _check_nodes(value, path, source, out)
-
-
-def safe_load(text: str, source: str) -> tuple[Any, dict[tuple[str, ...], int]]:
-    """YAML text to data and the line of every key; every failure is one ConfigError."""
-    try:
-        _scan(text, source)
-        loader = yaml.SafeLoader(text)
-        try:
-            node = loader.get_single_node()
-            lines: dict[tuple[str, ...], int] = {}
-            if node is not None:
-                _check_nodes(node, (), source, lines)
-            data = loader.construct_document(node) if node is not None else None
-        finally:
-            loader.dispose()
-    except yaml.YAMLError as exc:
-        raise ConfigError([yaml_problem(source, text, exc)]) from None
-    except RecursionError:  # not reachable within MAX_DEPTH; a last line of defence
-        raise ConfigError([f"{source}: {TOP}: nested too deeply"]) from None
-    return data, lines
-
-
-def _parse(path: Path) -> tuple[dict[str, Any], dict[tuple[str, ...], int]]:
-    """Safe-load a YAML mapping and the line of every key; each failure is a
-    one-line ConfigError naming the file."""
-    if path.is_dir():
-        raise ConfigError([f"{path}: is a folder; expected a config file (YAML)"])
-    if not path.is_file():
-        what = "not a regular file" if path.exists() else "no such config file"
-        raise ConfigError([f"{path}: {what}"])
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ConfigError([f"{path}: cannot read this file ({exc.strerror or exc})"]) from None
-    if len(raw) > MAX_CONFIG_BYTES:
-        raise ConfigError(
-            [f"{path}: {TOP}: config is {len(raw)} bytes; at most {MAX_CONFIG_BYTES}"]
-        )
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ConfigError([f"{path}: {TOP}: not UTF-8 text ({exc.reason})"]) from None
-    data, lines = safe_load(text, str(path))
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(
-            [f"{path}: {TOP}: expected a mapping of sections, got {type(data).__name__}"]
-        )
-    return data, lines
-
-
-def read_yaml(path: Path) -> dict[str, Any]:
-    """Safe-load a YAML mapping; every failure is a one-line ConfigError naming the file."""
-    return _parse(Path(path))[0]
-
-
-def section_defaults(registry: Registry) -> dict[str, Any]:
-    """What each left-out stage section means, as the least data that says it: only the
-    default stage's ``type:``, so a ``--set`` that switches the type keeps no keys of
-    the old stage."""
-    out: dict[str, Any] = {}
-    for row in STAGE_KINDS:
-        if row.default is None or row.default not in registry.names(row.kind):
-            continue
-        entry = {"type": row.default}
-        out[row.section] = entry if row.named is None else {row.named: entry}
-    return out
-
-
-def apply_overrides(
-    data: dict[str, Any],
-    overrides: Iterable[str],
-    source: str,
-    defaults: Mapping[str, Any] | None = None,
-) -> dict[str, Any]:
-    """Apply ``a.b.c=value`` overrides (value parsed as YAML) to a copy of ``data``.
-
-    A section the file leaves out starts from ``defaults`` (see
-    :func:`section_defaults`), so ``--set flow.win_size=15`` tunes the default flow
-    stage; other missing keys on the way are created. Keys that a switched
-    ``type`` does not know are left to validation, which names them."""
-    out = copy.deepcopy(data)
-    for item in overrides:
-        key, sep, raw = item.partition("=")
-        key = key.strip()
-        if not sep or not key or "" in key.split(".") or not key.isprintable():
-            raise ConfigError(
-                [f"{source}: --set {item!r}: expected KEY=VALUE, e.g. detector.type=fast"]
-            )
-        where = f"{source}: --set {key}"
-        try:
-            value, _ = safe_load(raw, where)
-        except ConfigError as exc:
-            why = exc.problems[0][len(where) :].split(": ", 2)[-1]
-            raise ConfigError([f"{where}: value {raw!r} is not valid YAML: {why}"]) from None
-        parts = key.split(".")
-        if defaults is not None and parts[0] not in out and parts[0] in defaults:
-            out[parts[0]] = copy.deepcopy(defaults[parts[0]])
-        node: Any = out
-        for i, part in enumerate(parts[:-1]):
-            nxt = _child(node, part)
-            if nxt is None:
-                nxt = {}
-                _assign(node, part, nxt, key, source)
-            elif not isinstance(nxt, dict | list):
-                where = ".".join(parts[: i + 1])
-                raise ConfigError([f"{source}: --set {key}: {where} is a value, not a section"])
-            node = nxt
-        _assign(node, parts[-1], value, key, source)
-    return out
-
-
-def _child(node: Any, part: str) -> Any:
-    if isinstance(node, dict):
-        return node.get(part)
-    if isinstance(node, list) and part.isdigit() and int(part) < len(node):
-        return node[int(part)]
-    return None
-
-
-def _assign(node: Any, part: str, value: Any, key: str, source: str) -> None:
-    if isinstance(node, dict):
-        node[part] = value
-    elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
-        node[int(part)] = value
-    else:
-        raise ConfigError([f"{source}: --set {key}: no list item {part!r} to set"])
-
-
 def validate(
     data: Mapping[str, Any], registry: Registry, source: str, lines: Lines | None = None
 ) -> PipelineConfig:
@@ -393,7 +163,7 @@ def bools_as_numbers(source: str, raw: Any, dumped: Any, lines: Lines | None) ->
 def load(path: Path | str, registry: Registry, overrides: Iterable[str] = ()) -> PipelineConfig:
     path = Path(path)
     overrides = list(overrides)
-    raw, lines = _parse(path)
+    raw, lines = read_mapping(path)
     defaults = section_defaults(registry) if overrides else None
     data = apply_overrides(raw, overrides, str(path), defaults)
     marked: dict[tuple[str, ...], int | None] = dict(lines)

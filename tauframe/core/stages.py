@@ -100,6 +100,14 @@ class Platform(Protocol):
     Used as a context manager so a real robot is always stopped on the way out.
     ``facts`` describes the platform for summary.json; ``metrics`` adds what it
     measured during the run (episode outcome, collisions, ...).
+
+    A platform whose config names something no field validator can see (the
+    ``pybullet`` platform's world file, a robot that must fit in it) may also
+    define a classmethod ``check(config)``: ``tauframe validate``
+    (``Pipeline.check_only``) calls it with the validated section, and it raises a
+    UserError (one line) or returns None, without opening the platform (no
+    simulator, robot or recording). It is optional, so it is not part of the
+    protocol's required members.
     """
 
     name: ClassVar[str]

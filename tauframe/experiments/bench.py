@@ -24,7 +24,9 @@ from typing import Any, cast
 import cv2
 import numpy as np
 
-from tauframe.config.model import DEFAULTS, apply_overrides, read_yaml, validate
+from tauframe.config.loader import read_yaml
+from tauframe.config.model import DEFAULTS, validate
+from tauframe.config.overrides import apply_overrides
 from tauframe.config.settings import MAX_FEATURES, PipelineConfig
 from tauframe.core.roistats import read_rois
 from tauframe.core.stages import Detector, FlowEstimator

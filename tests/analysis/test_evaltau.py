@@ -130,6 +130,22 @@ def test_evaltau_errors_are_one_line(
     assert re.search(message, err[0]), err[0]
 
 
+def test_evaltau_bad_calib_is_one_line_naming_calib_txt(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """calib.txt is read as the replay reads it: a negative focal length (which would
+    flip every tau's sign) is refused naming the file and its line."""
+    folder = tmp_path / "seq"
+    write_images(folder)
+    (folder / "poses.txt").write_text("1 0 0 0 0 1 0 0 0 0 1 0\n" * 3)
+    (folder / "calib.txt").write_text("P0: -718 0 32 0 0 718 24 0 0 0 1 0\n")
+    assert main(["eval-tau", str(folder)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("tauframe: error: ")
+    assert f"{folder / 'calib.txt'}:1: P0: fx = -718" in err[0], err[0]
+
+
 # --- the real recordings -----------------------------------------------------------
 
 

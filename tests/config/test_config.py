@@ -11,7 +11,9 @@ import pytest
 import yaml
 from pydantic import BaseModel, ConfigDict
 
-from tauframe.config.model import apply_overrides, dump, json_schema, load, read_yaml, validate
+from tauframe.config.loader import read_yaml
+from tauframe.config.model import dump, json_schema, load, validate
+from tauframe.config.overrides import apply_overrides
 from tauframe.errors import ConfigError
 from tauframe.extend.hookspecs import hookimpl
 from tauframe.extend.manager import build_plugin_manager

@@ -14,7 +14,8 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tauframe.config.model import dump, load, read_yaml
+from tauframe.config.loader import read_yaml
+from tauframe.config.model import dump, load
 from tauframe.core.pipeline import Pipeline
 from tauframe.errors import ConfigError
 from tauframe.extend.registry import Registry

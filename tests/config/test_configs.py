@@ -6,9 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from tauframe.config.model import dump, load, read_yaml
+from tauframe.config.loader import read_yaml
+from tauframe.config.model import dump, load
 from tauframe.core.pipeline import Pipeline
-from tauframe.experiments.sweep import is_sweep_file
+from tauframe.experiments.sweepfile import is_sweep_file
 from tauframe.extend.registry import Registry
 
 ROOT = Path(__file__).resolve().parents[2]

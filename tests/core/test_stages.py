@@ -12,7 +12,8 @@ import pytest
 from pydantic import BaseModel, ConfigDict
 
 from tauframe import OpenLoopPlatform
-from tauframe.config.model import DEFAULTS, SECTIONS, section_defaults
+from tauframe.config.model import DEFAULTS, SECTIONS
+from tauframe.config.overrides import section_defaults
 from tauframe.config.settings import Intrinsics
 from tauframe.core.stages import KINDS, STAGE_KINDS, class_problem
 from tauframe.core.types import CameraModel, Command, Frame, camera_for, size_change

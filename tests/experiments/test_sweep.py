@@ -1,5 +1,6 @@
-"""Sweeps (experiments.sweep, experiments.executors): the sweep file, expansion into runs,
-validation before running, the local and Ray executors, resuming, failures."""
+"""Sweeps (experiments.sweepfile, experiments.sweep, experiments.executors): the sweep
+file, expansion into runs, validation before running, the local and Ray executors,
+resuming, failures."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ import yaml
 from tauframe.cli import main
 from tauframe.errors import ConfigError
 from tauframe.experiments.executors import thread_limits, worker_init
-from tauframe.experiments.sweep import expand, is_sweep_file, read_sweep
+from tauframe.experiments.sweepfile import expand, is_sweep_file, read_sweep
 from tauframe.extend.manager import build_plugin_manager
 from tauframe.extend.registry import Registry, build_registry
 

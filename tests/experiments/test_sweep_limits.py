@@ -18,7 +18,7 @@ import pytest
 
 from tauframe.cli import main
 from tauframe.experiments.executors import RunSpec, run_ray
-from tauframe.experiments.sweep import MAX_RUNS, count_runs, read_sweep
+from tauframe.experiments.sweepfile import MAX_RUNS, count_runs, read_sweep
 
 ROOT = Path(__file__).resolve().parents[2]
 DEMO = str(ROOT / "configs" / "demo.yaml")

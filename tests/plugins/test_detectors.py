@@ -16,7 +16,8 @@ from tauframe.plugins.detectors.orb import OrbConfig, OrbDetector
 from tauframe.plugins.detectors.shi_tomasi import ShiTomasiConfig, ShiTomasiDetector
 from tauframe.plugins.flow.pyrlk import PyrLK, PyrLKConfig
 
-from tauframe.config.model import apply_overrides, validate
+from tauframe.config.model import validate
+from tauframe.config.overrides import apply_overrides
 from tauframe.config.settings import Budget, Redetect
 from tauframe.core.synthetic import make_texture
 from tauframe.core.tracker import Tracker

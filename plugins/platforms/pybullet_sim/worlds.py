@@ -245,7 +245,7 @@ def load_world_file(path: Path, cfg: WorldConfig) -> World:
     """A YAML world: ``walls: [[x0, y0, x1, y1], ...]`` (slab centre lines),
     ``start: [x, y, yaw]``, ``goal: [[x0, y0], [x1, y1]]``, optional
     ``centreline: [[x, y], ...]`` and ``width_m``."""
-    from tauframe.config.model import read_yaml
+    from tauframe.config.loader import read_yaml
     from tauframe.errors import ConfigError
 
     try:

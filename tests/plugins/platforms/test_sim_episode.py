@@ -162,7 +162,8 @@ def test_sim_config_errors_are_one_line(registry: Registry) -> None:
 def test_sim_short_corridor_episode_makes_progress(registry: Registry, tmp_path: Path) -> None:
     """configs/corridor.yaml, shortened to 4 m: reaches the goal without collision and
     writes a run directory whose summary carries the episode metrics and the walls."""
-    from tauframe.config.model import apply_overrides, read_yaml
+    from tauframe.config.loader import read_yaml
+    from tauframe.config.overrides import apply_overrides
 
     data = read_yaml(ROOT / "configs" / "corridor.yaml")
     sets = ["platform.world.length_m=4.0", f"platform.cache_dir={tmp_path / 'cache'}"]

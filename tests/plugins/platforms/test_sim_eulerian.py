@@ -12,7 +12,9 @@ from tauframe.plugins.platforms.pybullet_sim.eulerian import (
     EulerianTau,
 )
 
-from tauframe.config.model import apply_overrides, dump, read_yaml, validate
+from tauframe.config.loader import read_yaml
+from tauframe.config.model import dump, validate
+from tauframe.config.overrides import apply_overrides
 from tauframe.core.pipeline import Pipeline
 from tauframe.core.types import CameraModel, Flow, Frame, Truth
 from tauframe.errors import UserError
