@@ -8,7 +8,8 @@ none of them lives in a stage.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from tauframe.config.settings import PipelineConfig, RoiStatistics, SupervisorConfig
@@ -111,6 +112,19 @@ def check_references(
     return sup.model_copy(update={"classify": filled})
 
 
+@contextmanager
+def _located(source: str) -> Iterator[None]:
+    """A platform's own config checks name the field (``platform.world.width_m``) but
+    cannot know the file: prefix those lines with the config's source."""
+    try:
+        yield
+    except ConfigError as exc:
+        lines = [f"{source}: {x}" if x.startswith("platform.") else x for x in exc.problems]
+        if lines == exc.problems:
+            raise
+        raise ConfigError(lines) from exc
+
+
 class Pipeline:
     def __init__(self, config: PipelineConfig, registry: Registry, source: str = "config") -> None:
         self.config = c = config
@@ -136,7 +150,9 @@ class Pipeline:
         # simulator's truth) says so by having observe(frame); see stages.TauEstimator
         self._observe: Callable[[Frame], None] | None = getattr(self.tau, "observe", None)
         # last: a platform may open files or devices, which a config error should not
-        self.platform: Platform = self.faults.wrap_platform(registry.build("platform", c.platform))
+        with _located(source):
+            platform = registry.build("platform", c.platform)
+        self.platform: Platform = self.faults.wrap_platform(platform)
 
     @staticmethod
     def check_only(config: PipelineConfig, registry: Registry, source: str = "config") -> None:
@@ -148,7 +164,8 @@ class Pipeline:
         # anything: an optional classmethod ``check(config)`` raising a UserError
         check = getattr(registry.get("platform", config.platform.type).cls, "check", None)
         if callable(check):
-            check(config.platform)
+            with _located(source):
+                check(config.platform)
 
     def regions(self, width: int, height: int) -> list[Roi]:
         """The layout at this image size (computed once per size). Validation checked

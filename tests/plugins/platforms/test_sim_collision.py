@@ -139,7 +139,8 @@ def test_validate_opens_the_world_file_and_checks_the_fit(
     assert err.count("\n") == 1 and "missing.yaml: no such" in err, err
     assert main(["validate", corridor, "--quiet", "--set", "platform.world.width_m=0.55"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "platform.world.width_m: 0.55 m is narrower" in err, err
+    assert err.count("\n") == 1, err
+    assert "corridor.yaml: platform.world.width_m: 0.55 m is narrower" in err, err
 
 
 @pytest.mark.sim
