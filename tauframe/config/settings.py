@@ -94,6 +94,21 @@ class SenseAct(Strict):
     sense_s: float = Field(0.4, gt=0.0)
     act_s: float = Field(0.25, gt=0.0)
     discard: float = Field(0.25, ge=0.0, lt=1.0, description="leading fraction of sense ignored")
+    act_until: Literal["time", "heading"] = Field(
+        "heading",
+        description="heading: an act phase lasts until the measured heading change"
+        " reaches u x act_s (or max_act_s); time, or no measured yaw: act_s",
+    )
+    heading_tolerance: float = Field(
+        0.75, gt=0.0, le=1.0, description="fraction of u x act_s that ends an act phase"
+    )
+    max_act_s: float = Field(1.5, gt=0.0, description="longest act phase (act_until: heading)")
+
+    @model_validator(mode="after")
+    def _act_bounds(self) -> SenseAct:
+        if self.max_act_s < self.act_s:
+            raise ValueError(f"max_act_s ({self.max_act_s}) must be >= act_s ({self.act_s})")
+        return self
 
 
 class Classify(Strict):
@@ -120,6 +135,27 @@ class Classify(Strict):
         None, gt=0.0, description="relative change of a side ROI between decisions: turn ahead"
     )
     min_features: int = Field(0, ge=0, description="fewer features in all ROIs together: blind")
+    approach_rate: float | None = Field(
+        None,
+        gt=0.0,
+        le=2.0,
+        description="both outer ROIs' taus fall at least this fast (s per s, speed"
+        " normalised) between decisions, within approach_tau_s: wall ahead, turn",
+    )
+    approach_tau_s: float | None = Field(
+        None, gt=0.0, description="both outer taus must be below this; default turn_tau_s"
+    )
+    empty: float | None = Field(
+        None,
+        gt=0.0,
+        lt=1.0,
+        description="a side whose feature count falls below this fraction of its last"
+        " count (from at least 2 x min_count) has opened: turn towards it",
+    )
+
+    @property
+    def ahead_tau_s(self) -> float:
+        return self.approach_tau_s if self.approach_tau_s is not None else self.turn_tau_s
 
     @property
     def exit_tau_s(self) -> float:
@@ -144,14 +180,56 @@ class Rule(Strict):
 
 
 class Blind(Strict):
-    """What to do with no lateral cue: stop, or drive straight at ``speed``.
+    """What to do with no lateral cue (docs/control.md, "Blind").
 
-    A stopped robot sees no flow and so never regains its readings: ``stop`` ends
-    the run safely, ``slow`` keeps looking.
+    ``stop`` stops (a stopped robot sees no flow, so this ends the run safely).
+    ``slow`` creeps straight at ``speed``, but only if the last readings before the
+    loss showed free space ahead; otherwise it stops. ``recover`` creeps likewise
+    when it was free; when it was not, it rotates in place towards the side that was
+    open by at least ``rotate_rad`` and until features are back, then creeps to
+    measure tau again. Neither drives forward into what it last saw.
     """
 
-    action: Literal["stop", "slow"] = "stop"
-    speed: float = Field(0.1, ge=0.0, description="forward speed for action 'slow'")
+    action: Literal["stop", "slow", "recover"] = "stop"
+    speed: float = Field(0.1, ge=0.0, description="forward speed for 'slow' and 'recover'")
+    near_tau_s: float = Field(
+        1.5, gt=0.0, description="a last reading below this (any ROI) means not free"
+    )
+    rotate_u: float = Field(0.5, gt=0.0, description="recover: turn rate in place, rad/s")
+    rotate_rad: float = Field(
+        0.8, gt=0.0, description="recover: rotate at least this far before creeping"
+    )
+
+
+class Commit(Strict):
+    """A committed manoeuvre: once "turn" is classified, keep turning the same way
+    (the direction is chosen once) until an exit condition holds (docs/control.md).
+
+    Exit: the measured heading change reaches ``min_heading_rad`` (platforms with a
+    yaw rate or odometry), or without one ``min_dwell_s`` has passed, and then the
+    readings no longer say "turn" (the visual "corridor again" cue). ``max_heading_rad``
+    and ``max_s`` end it unconditionally, so it cannot spin for ever.
+    """
+
+    enabled: bool = True
+    min_u: float = Field(0.5, ge=0.0, description="weakest turn rate while committed, rad/s")
+    min_heading_rad: float = Field(0.5, gt=0.0, description="measured turn before the exit")
+    max_heading_rad: float = Field(2.8, gt=0.0, description="measured turn that ends it")
+    min_dwell_s: float = Field(2.0, ge=0.0, description="without a measured yaw: least time")
+    max_s: float = Field(15.0, gt=0.0, description="longest manoeuvre")
+    stop_tau_s: float | None = Field(
+        None, gt=0.0, description="an inner ROI below this while committed: turn in place"
+    )
+    prefer: Literal["left", "right"] = Field("left", description="direction when no cue decides")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Commit:
+        if self.max_heading_rad <= self.min_heading_rad:
+            raise ValueError(
+                f"max_heading_rad ({self.max_heading_rad}) must exceed min_heading_rad"
+                f" ({self.min_heading_rad})"
+            )
+        return self
 
 
 class SupervisorConfig(Strict):
@@ -161,6 +239,7 @@ class SupervisorConfig(Strict):
     rules: list[Rule] = Field(default_factory=list)
     dwell_s: float = Field(0.5, ge=0.0, description="minimum time a law stays selected")
     blind: Blind = Field(default_factory=Blind)
+    commit: Commit = Field(default_factory=Commit)
 
     @field_validator("blind", mode="before")
     @classmethod

@@ -192,7 +192,7 @@ class Pipeline:
                 start = time.perf_counter()
                 p = self.perceive(frame)
                 ms = (time.perf_counter() - start) * 1e3
-                decision = self.supervisor.step(frame.t, p.readings)
+                decision = self.supervisor.step(frame.t, p.readings, frame.motion)
                 platform.apply(decision.command)
                 if listener is not None:
                     listener(

@@ -20,12 +20,23 @@ Whatever a law returns, the command leaving here is finite and within the law's 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 
-from tauframe.config.settings import Classify, SupervisorConfig
+from tauframe.config.settings import SupervisorConfig
+from tauframe.core.classify import (
+    History,
+    average_readings,
+    classify,
+    free_ahead,
+    open_side,
+    usable,
+)
+from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery
 from tauframe.core.stages import Controller
-from tauframe.core.types import Command, ControlState, Readings, RoiReading
+from tauframe.core.types import Command, ControlState, Motion, Readings
+
+__all__ = ["ENVIRONMENTS", "Decision", "Supervisor", "average_readings", "classify", "usable"]
 
 ENVIRONMENTS = ("corridor", "wall_left", "wall_right", "turn", "blind")
 
@@ -34,71 +45,6 @@ ENVIRONMENTS = ("corridor", "wall_left", "wall_right", "turn", "blind")
 class Decision:
     command: Command
     env: str
-
-
-def usable(readings: Readings, name: str | None) -> float | None:
-    """A ROI's tau if it is a positive finite number; anything else is no reading."""
-    if name is None:
-        return None
-    r = readings.get(name)
-    if r is None or r.value is None or not math.isfinite(r.value) or r.value <= 0.0:
-        return None
-    return float(r.value)
-
-
-def classify(
-    readings: Readings,
-    cfg: Classify,
-    previous: Readings | None = None,
-    was: str | None = None,
-) -> str:
-    """The environment class of one set of readings (docs/control.md).
-
-    ``previous`` (the readings of the last decision) feeds the jump cue, ``was`` (the
-    last decision's class) the hysteresis that keeps a turn going once the robot has
-    slowed down for it: tau grows as speed drops, so the entry threshold alone would
-    end the turn as soon as the turning law's lower speed took effect.
-    """
-    left = [usable(readings, n) for n in cfg.left or []]
-    right = [usable(readings, n) for n in cfg.right or []]
-    has_left = any(v is not None for v in left)
-    has_right = any(v is not None for v in right)
-    centre = usable(readings, cfg.centre)
-    total = sum(max(r.count, 0) for r in readings.values())
-    if total < cfg.min_features:
-        return "blind"
-    limit = cfg.exit_tau_s if was == "turn" else cfg.turn_tau_s
-    if centre is not None and centre < limit:
-        return "turn"
-    if not has_left and not has_right:
-        return "blind"
-    if cfg.imbalance is not None:
-        for lv, rv in zip(left, right, strict=False):  # extra ROIs on one side: unpaired
-            if lv is not None and rv is not None and abs(lv - rv) / (lv + rv) >= cfg.imbalance:
-                return "turn"
-    if cfg.jump is not None and previous is not None:
-        for name in (cfg.left or []) + (cfg.right or []):
-            now, before = usable(readings, name), usable(previous, name)
-            if now is not None and before is not None and abs(now / before - 1.0) >= cfg.jump:
-                return "turn"
-    if has_left and has_right:
-        return "corridor"
-    return "wall_left" if has_left else "wall_right"
-
-
-def average_readings(window: Sequence[Readings]) -> dict[str, RoiReading]:
-    """Per ROI: mean of the usable values over the window (None if there were none),
-    and the mean feature count."""
-    names: dict[str, None] = {}
-    for readings in window:
-        names.update(dict.fromkeys(readings))
-    out: dict[str, RoiReading] = {}
-    for name in names:
-        values = [v for r in window if (v := usable(r, name)) is not None]
-        counts = [r[name].count for r in window if name in r]
-        value = sum(values) / len(values) if values else None
-        out[name] = RoiReading(name, value, round(sum(counts) / max(len(counts), 1)))
-    return out
 
 
 class Supervisor:
@@ -112,6 +58,7 @@ class Supervisor:
         self.controllers = dict(controllers)
         self._rules: dict[str, str] = {r.when: r.use for r in config.rules}
         self._t0: float | None = None
+        self._shift = 0.0  # time added to sense/act by act phases held past act_s
         self._law: str | None = None  # the law in force; None: undecided or blind
         self._blind = False
         self._selected_at = -math.inf
@@ -119,13 +66,30 @@ class Supervisor:
         self._window_cycle = -1
         self._decided_cycle = -1
         self._held: Decision | None = None
+        self._act: tuple[float, float | None, float] | None = None  # t, heading, target
         self._last_readings: Readings | None = None
         self._last_env: str | None = None
+        self._last_t = 0.0
+        self._last_v = 0.0  # the speed the last decision's window was sensed at
+        self._v = 0.0  # the speed of the last command sent
+        self.heading = HeadingTracker()
+        self.manoeuvre: Manoeuvre | None = None
+        self.recovery: Recovery | None = None
+        self._seen: Readings | None = None  # the last readings that were not blind
+        self._free = True  # whether they showed free space ahead
 
     # -- classification and selection ------------------------------------------------
-    def classify(self, readings: Readings) -> str:
+    def history(self, t: float) -> History | None:
+        """The last decision's readings, as the cues that compare decisions need them."""
+        if self._last_readings is None:
+            return None
+        scale = self._last_v / self._v if self._v > 0.0 and self._last_v > 0.0 else 1.0
+        return History(self._last_readings, t - self._last_t, scale)
+
+    def classify(self, readings: Readings, t: float | None = None) -> str:
         """The class of ``readings`` given the last decision (no state is changed)."""
-        return classify(readings, self.config.classify, self._last_readings, self._last_env)
+        hist = self.history(t if t is not None else self._last_t + 0.65)
+        return classify(readings, self.config.classify, was=self._last_env, history=hist)
 
     def wanted(self, env: str) -> str | None:
         """The controller the rules name for ``env``; None means the blind fallback.
@@ -150,6 +114,32 @@ class Supervisor:
             self._law, self._selected_at = wanted, t
         return self._law
 
+    def commit(self, t: float, env: str, readings: Readings, hist: History | None) -> str:
+        """The class after the committed manoeuvre: "turn" while one is held. A new one
+        starts on "turn", with its direction chosen here, once; it ends when it has
+        turned enough (measured, or ``min_dwell_s`` without a yaw measurement) and the
+        readings no longer say "turn", or unconditionally at its maxima."""
+        c = self.config.commit
+        if not c.enabled:
+            return env
+        m, h = self.manoeuvre, self.heading.value
+        if m is None:
+            if env == "turn":
+                d = open_side(readings, self.config.classify, hist, c.prefer)
+                self.manoeuvre = Manoeuvre(t, h, d)
+            return env
+        turned = m.turned(h)
+        if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
+            self.manoeuvre = None
+            return env
+        if env == "blind":  # the blind fallback acts; the manoeuvre waits for features
+            return env
+        enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
+        if enough and env != "turn":
+            self.manoeuvre = None
+            return env
+        return "turn"
+
     # -- stepping --------------------------------------------------------------------
     def phase(self, t: float) -> tuple[str, int, float]:
         """(phase, cycle number, fraction of the phase elapsed) at time t."""
@@ -159,50 +149,141 @@ class Supervisor:
         if not sa.enabled:
             return "continuous", 0, 0.0
         period = sa.sense_s + sa.act_s
-        elapsed = max(t - self._t0, 0.0)
+        elapsed = max(t - self._t0 - self._shift, 0.0)
         cycle = int(elapsed // period)
         into = elapsed - cycle * period
         if into < sa.sense_s:
             return "sense", cycle, into / sa.sense_s
-        return "act", cycle, (into - sa.sense_s) / sa.act_s
+        return "act", cycle, min((into - sa.sense_s) / sa.act_s, 1.0)
 
-    def step(self, t: float, readings: Readings) -> Decision:
+    def step(self, t: float, readings: Readings, motion: Motion | None = None) -> Decision:
+        """One frame: ``motion`` (the platform's measured yaw rate or heading, if any)
+        drives the lag-aware act phases and the exits of committed manoeuvres."""
+        self.heading.update(t, motion)
+        decision = self._step(t, readings)
+        self._v = decision.command.v
+        return decision
+
+    def _step(self, t: float, readings: Readings) -> Decision:
         phase, cycle, frac = self.phase(t)
         if phase == "continuous":
             return self.decide(t, readings, phase)
+        if phase == "sense" and self._act_continues(t, cycle):
+            assert self._held is not None
+            return self._held
         if phase == "sense":
             if cycle != self._window_cycle:  # a new window; an unused old one is stale
                 self._window, self._window_cycle = [], cycle
             if frac >= self.config.sense_act.discard:
                 self._window.append(readings)
-            env = self.classify(readings)
+            env = self.classify(readings, t)
             # blindness is a safety case: the fallback applies on the frame it is seen,
             # not at the next decision (the next act phase)
             if env == "blind" and "blind" not in self._rules:
-                return Decision(self._blind_command(phase), env)
+                return Decision(self._blind_command(t, phase, readings), env)
             law = self._law if self._law is not None or self._blind else self.wanted(env)
             if law is None:
-                return Decision(self._blind_command(phase), env)
+                return Decision(self._blind_command(t, phase, readings), env)
             dry = self._run(law, readings, t, phase)
-            return Decision(Command(dry.v, 0.0, dry.law, phase), env)
+            v = dry.v
+            if self.manoeuvre is not None and self._held is not None and self._held.command.v == 0:
+                v = min(v, self.config.blind.speed)  # turning in place: sense slowly
+            return Decision(Command(v, 0.0, dry.law, phase), env)
         if self._held is None or cycle != self._decided_cycle:
             window = self._window if self._window_cycle == cycle and self._window else [readings]
             self._held = self.decide(t, average_readings(window), phase)
             self._decided_cycle, self._window = cycle, []
+            target = self._held.command.u * self.config.sense_act.act_s
+            self._act = (t, self.heading.value, target)
         return self._held
 
-    def decide(self, t: float, readings: Readings, phase: str) -> Decision:
-        """Classify, select and run the law: one decision."""
-        env = self.classify(readings)
-        law = self.select(env, t)
-        self._last_readings, self._last_env = readings, env
-        if law is None:
-            return Decision(self._blind_command(phase), env)
-        return Decision(self._run(law, readings, t, phase), env)
+    def _act_continues(self, t: float, cycle: int) -> bool:
+        """Whether the act phase that just ran out of act_s is held on: with
+        ``act_until: heading`` it lasts until the measured heading change reaches
+        ``heading_tolerance`` of u x act_s, or ``max_act_s`` — a body that is slow to
+        respond turns by what was asked, not by what act_s allowed it."""
+        sa = self.config.sense_act
+        if sa.act_until != "heading" or self._act is None or cycle != self._decided_cycle + 1:
+            return False
+        t_start, h_start, target = self._act
+        h = self.heading.value
+        if h is None or h_start is None or t - t_start >= sa.max_act_s:
+            self._act = None
+            return False
+        if abs(h - h_start) >= sa.heading_tolerance * abs(target):
+            self._act = None
+            return False
+        assert self._t0 is not None
+        period = sa.sense_s + sa.act_s
+        into = (t - self._t0 - self._shift) - cycle * period
+        self._shift += max(into, 0.0) + 1e-9  # this frame is still the act phase's
+        return True
 
-    def _blind_command(self, phase: str) -> Command:
+    def decide(self, t: float, readings: Readings, phase: str) -> Decision:
+        """Classify, commit, select and run the law: one decision."""
+        hist = self.history(t)
+        raw = classify(readings, self.config.classify, was=self._last_env, history=hist)
+        env = self.commit(t, raw, readings, hist)
+        law = self.select(env, t)
+        self._last_readings, self._last_env, self._last_t = readings, env, t
+        self._last_v = self._v
+        if raw != "blind":
+            self._seen, self.recovery = readings, None
+            self._free = env != "turn" and free_ahead(
+                readings, self.config.classify, self.config.blind.near_tau_s
+            )
+        if law is None:
+            return Decision(self._blind_command(t, phase, readings), env)
+        cmd = self._run(law, readings, t, phase)
+        if self.manoeuvre is not None and env == "turn":
+            cmd = self._committed(cmd, readings)
+        return Decision(cmd, env)
+
+    def _committed(self, cmd: Command, readings: Readings) -> Command:
+        """The law's command bent to the manoeuvre: its direction, at least ``min_u``,
+        in place when an inner ROI is within ``stop_tau_s``."""
+        assert self.manoeuvre is not None
+        if cmd.law not in self.controllers:  # "nonfinite": already a stop
+            return cmd
+        c, cl = self.config.commit, self.config.classify
+        d = self.manoeuvre.direction
+        u = d * max(cmd.u * d, c.min_u)
+        limit = getattr(getattr(self.controllers[cmd.law], "config", None), "max_u", None)
+        if isinstance(limit, int | float) and limit >= 0:
+            u = max(-float(limit), min(float(limit), u))
+        v = cmd.v
+        inner = [cl.centre, *(cl.left or [])[:1], *(cl.right or [])[:1]]
+        near = [x for n in inner if (x := usable(readings, n)) is not None]
+        if c.stop_tau_s is not None and near and min(near) < c.stop_tau_s:
+            v = 0.0
+        return Command(v, u, cmd.law, cmd.phase)
+
+    def _blind_command(self, t: float, phase: str, readings: Readings) -> Command:
+        """The fallback (docs/control.md, "Blind"): never forward into what was last
+        seen. Creeping needs free space in the last readings; ``recover`` otherwise
+        rotates in place towards the open side until features are back."""
         b = self.config.blind
-        return Command(b.speed if b.action == "slow" else 0.0, 0.0, "blind", phase)
+        if b.action == "stop":
+            return Command(0.0, 0.0, "blind", phase)
+        if self._free and self.manoeuvre is None:
+            return Command(b.speed, 0.0, "blind", phase)
+        if b.action == "slow":
+            return Command(0.0, 0.0, "blind", phase)
+        if self.manoeuvre is not None:  # a committed turn lost its features: turn in place
+            return Command(0.0, self.manoeuvre.direction * b.rotate_u, "blind", phase)
+        h = self.heading.value
+        if self.recovery is None:
+            seen = self._seen if self._seen is not None else readings
+            d = open_side(seen, self.config.classify, None, self.config.commit.prefer)
+            self.recovery = Recovery(t, h, d)
+        r = self.recovery
+        turned = r.rotated(t, h, b.rotate_u)
+        features = sum(max(x.count, 0) for x in readings.values())
+        if turned >= b.rotate_rad and features >= max(self.config.classify.min_features, 10):
+            return Command(b.speed, 0.0, "blind", phase)  # a new view: creep to measure it
+        if turned >= 2.0 * math.pi:
+            return Command(0.0, 0.0, "blind", phase)  # nothing anywhere: give up, stopped
+        return Command(0.0, r.direction * b.rotate_u, "blind", phase)
 
     def _run(self, law: str, readings: Readings, t: float, phase: str) -> Command:
         ctrl = self.controllers[law]

@@ -57,12 +57,30 @@ class Truth:
 
 
 @dataclass(frozen=True)
+class Motion:
+    """What the robot's own sensors say about its rotation, for control.
+
+    ``yaw_rate`` (rad/s, counter-clockwise seen from above, i.e. left) is a gyro's or
+    the wheel odometry's measured turn rate over the interval that ended at this
+    frame; ``heading`` (rad, any fixed origin) an odometry yaw. Either may be None.
+    Unlike ``Truth`` this is what a real robot measures, so the supervisor may steer
+    by it: it closes committed turns and lag-aware act phases on the measured
+    heading change (docs/control.md). Never ground truth pose.
+    """
+
+    yaw_rate: float | None = None
+    heading: float | None = None
+
+
+@dataclass(frozen=True)
 class Frame:
     """One camera image with its time and what is known about it.
 
     ``omega`` is the camera's angular velocity in rad/s in camera coordinates
     (x right, y down, z forward), from odometry, an IMU or simulator truth; it is
     what derotation needs and is ``None`` where the platform cannot provide it.
+    ``motion`` is the robot's measured rotation for control (``Motion``); ``truth``
+    is for evaluation only and never reaches the supervisor.
     """
 
     index: int
@@ -71,6 +89,7 @@ class Frame:
     camera: CameraModel
     omega: FloatArray | None = None
     truth: Truth | None = None
+    motion: Motion | None = None
 
 
 @dataclass(frozen=True)

@@ -287,7 +287,11 @@ def test_faults_blank_frames_make_the_supervisor_blind(action: str, reg: Registr
     assert all(v.value is None for r in blind_frames for v in r.readings.values())
     during = [c for t, c in log if 1.0 + 2 * cycle <= t < BLANK_STOP]
     assert during and all(c.law == "blind" for c in during)
-    assert all(c.v == (0.0 if action == "stop" else 0.1) and c.u == 0.0 for c in during)
+    # the plane was under a second away just before the blank (issue 12: "slow" used
+    # to creep on into it); it stops now, and "slow" creeps only after free readings
+    before = [v.value for r in got if 0.6 <= r.frame.t < 1.0 for v in r.readings.values()]
+    assert min(v for v in before if v is not None) < 1.0
+    assert all(c.v == 0.0 and c.u == 0.0 for c in during)
 
 
 def test_faults_pipeline_recovers_when_good_frames_return(reg: Registry) -> None:

@@ -189,7 +189,12 @@ def test_scenario_continuous_law_sequence_and_commands() -> None:
 
 
 def test_scenario_sense_act_law_per_cycle_and_zero_u_while_sensing() -> None:
-    sup = supervisor(sense_act={"enabled": True, "sense_s": 0.4, "act_s": 0.25, "discard": 0.25})
+    # commit off: this checks one law per cycle as the class changes; a committed turn
+    # (the default, tests/core/test_manoeuvre.py) holds "corner" through WALL_LEFT
+    sup = supervisor(
+        sense_act={"enabled": True, "sense_s": 0.4, "act_s": 0.25, "discard": 0.25},
+        commit={"enabled": False},
+    )
     parts = [(CORRIDOR, 1.3), (TURN, 1.3), (WALL_LEFT, 1.3), (BLIND, 1.3)]  # two cycles each
     decisions = [(t, sup.step(t, r)) for t, r in script(parts, 30.0)]
     act = [(t, d) for t, d in decisions if d.command.phase == "act"]

@@ -18,7 +18,7 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import BaseModel
 
-from tauframe.core.types import CameraModel, Command, Frame, Truth
+from tauframe.core.types import CameraModel, Command, Frame, Motion, Truth
 from tauframe.errors import DataError
 from tauframe.ros.convert import OdomSample, OmegaWindow, camera_from_base, grey_of
 
@@ -117,8 +117,8 @@ class JackalPlatform:
                 )
             self._last_stamp = t
             camera = self._camera(camera, image.shape[1], image.shape[0], index)
-            omega, truth = self._state()
-            yield Frame(index, t, image, camera, omega=omega, truth=truth)
+            omega, truth, motion = self._state()
+            yield Frame(index, t, image, camera, omega=omega, truth=truth, motion=motion)
             index += 1
 
     def _no_image_message(self) -> str:
@@ -143,8 +143,9 @@ class JackalPlatform:
             return CameraModel(k.fx, k.fy, k.cx, k.cy, w, h)
         return CameraModel.from_hfov(w, h, math.radians(self.config.hfov_deg))
 
-    def _state(self) -> tuple[np.ndarray | None, Truth | None]:
-        """Drain odometry and IMU queued since the last frame."""
+    def _state(self) -> tuple[np.ndarray | None, Truth | None, Motion | None]:
+        """Drain odometry and IMU queued since the last frame; the measured yaw rate
+        (base z) and odometry heading go to the supervisor as ``Motion``."""
         for od in self.backend.take_odometry():
             if self._odom is not None:
                 self.distance_m += math.hypot(od.x - self._odom.x, od.y - self._odom.y)
@@ -159,7 +160,10 @@ class JackalPlatform:
         omega = None if omega_base is None else self.R_cam_base @ omega_base
         last = self._odom
         truth = None if last is None else Truth(x=last.x, y=last.y, yaw=last.yaw, v_forward=last.v)
-        return omega, truth
+        yaw_rate = None if omega_base is None else float(omega_base[2])
+        heading = None if last is None else float(last.yaw)
+        motion = None if yaw_rate is None and heading is None else Motion(yaw_rate, heading)
+        return omega, truth, motion
 
     # --- commands ----------------------------------------------------------------
 

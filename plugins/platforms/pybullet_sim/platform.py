@@ -20,7 +20,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.core.types import Command, FloatArray, Frame, IntArray, Truth
+from tauframe.core.types import Command, FloatArray, Frame, IntArray, Motion, Truth
 from tauframe.errors import UserError
 
 from . import camera as cam
@@ -222,7 +222,10 @@ class PybulletPlatform:
                     self._marker, [st.x, st.y, 0.1], [0, 0, 0, 1]
                 )
             client.resetDebugVisualizerCamera(4.0, math.degrees(st.yaw) - 90, -40, [st.x, st.y, 0])
-        return Frame(k, t, grey, self.camera, omega=omega, truth=truth)
+        # an ideal gyro: the body's yaw rate over the step that ended here (what a
+        # robot's IMU or wheel odometry reports), for the supervisor's control
+        motion = Motion(yaw_rate=float(st.omega[2]))
+        return Frame(k, t, grey, self.camera, omega=omega, truth=truth, motion=motion)
 
     def apply(self, command: Command) -> None:
         self._cmd = (float(command.v), float(command.u))

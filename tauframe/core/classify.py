@@ -1,0 +1,195 @@
+"""Environment classification from ROI readings: the cues and the rules.
+
+Every cue here is computed from what the readings already carry — a tau and a
+feature count per ROI — and, for the cues that need it, the readings of the last
+decision (one sense window earlier). None needs features on the wall straight
+ahead: the central ROI looks down the corridor, where a sparse texture often gives
+it no features at all, so the wall ahead must also be recognised from the side
+ROIs (their taus falling together) and from counts. docs/control.md lists each cue
+and the order of the rules.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from tauframe.config.settings import Classify
+from tauframe.core.types import Readings, RoiReading
+
+
+def usable(readings: Readings, name: str | None) -> float | None:
+    """A ROI's tau if it is a positive finite number; anything else is no reading."""
+    if name is None:
+        return None
+    r = readings.get(name)
+    if r is None or r.value is None or not math.isfinite(r.value) or r.value <= 0.0:
+        return None
+    return float(r.value)
+
+
+def count(readings: Readings, name: str | None) -> int:
+    r = readings.get(name) if name is not None else None
+    return max(r.count, 0) if r is not None else 0
+
+
+@dataclass(frozen=True)
+class History:
+    """The last decision's readings, how long ago, and the speed ratio v_then / v_now
+    (tau is distance over speed: a tau read at another speed is rescaled by it
+    before it is compared, so slowing down for a turn is not a "discontinuity")."""
+
+    previous: Readings
+    dt: float
+    scale: float = 1.0
+
+    def before(self, name: str) -> float | None:
+        v = usable(self.previous, name)
+        return None if v is None else v * self.scale
+
+
+def approach(readings: Readings, cfg: Classify, history: History | None) -> bool:
+    """A wall ahead: on both sides (or one side and the centre) a ROI whose tau is
+    below ``approach_tau_s`` and fell by at least ``approach_rate`` seconds per second
+    since the last decision. Driving straight at a wall, every ROI that sees it reads
+    s / v with s shrinking at v, so its tau falls at 1 s per s; in a straight corridor
+    a side ROI's tau is stationary (it always looks at the same angle to the wall)."""
+    if cfg.approach_rate is None or history is None or history.dt <= 0.0:
+        return False
+
+    def falling(names: Sequence[str]) -> bool:
+        for name in names:
+            now, before = usable(readings, name), history.before(name)
+            if now is None or before is None or now >= cfg.ahead_tau_s:
+                continue
+            if (before - now) / history.dt >= cfg.approach_rate:  # type: ignore[operator]
+                return True
+        return False
+
+    left, right = falling(cfg.left or []), falling(cfg.right or [])
+    centre = falling([cfg.centre] if cfg.centre else [])
+    return (left and right) or ((left or right) and centre)
+
+
+def emptied(readings: Readings, cfg: Classify, history: History | None) -> set[str]:
+    """Sides ("left", "right") whose feature count collapsed since the last decision:
+    the wall there ended (an opening), or turned away out of view. A side needs at
+    least 10 features before, so a sparse wall's flicker is not an opening."""
+    if cfg.empty is None or history is None:
+        return set()
+    out: set[str] = set()
+    for side, names in (("left", cfg.left or []), ("right", cfg.right or [])):
+        before = sum(count(history.previous, n) for n in names)
+        now = sum(count(readings, n) for n in names)
+        if before >= 10 and now < cfg.empty * before:
+            out.add(side)
+    return out
+
+
+def jumped(readings: Readings, cfg: Classify, history: History | None) -> bool:
+    """A side ROI's tau changed by at least ``jump`` (relative) since the last decision."""
+    if cfg.jump is None or history is None:
+        return False
+    for name in (cfg.left or []) + (cfg.right or []):
+        now, before = usable(readings, name), history.before(name)
+        if now is not None and before is not None and abs(now / before - 1.0) >= cfg.jump:
+            return True
+    return False
+
+
+def classify(
+    readings: Readings,
+    cfg: Classify,
+    previous: Readings | None = None,
+    was: str | None = None,
+    history: History | None = None,
+) -> str:
+    """The environment class of one set of readings (docs/control.md).
+
+    ``history`` (or just ``previous``, the readings of the last decision, taken as
+    0.65 s ago at the same speed) feeds the cues that compare two decisions; ``was``
+    (the last decision's class) the hysteresis that keeps a turn going once the
+    robot has slowed down for it: tau grows as speed drops, so the entry threshold
+    alone would end the turn as soon as the turning law's lower speed took effect.
+    """
+    if history is None and previous is not None:
+        history = History(previous, 0.65)
+    left = [usable(readings, n) for n in cfg.left or []]
+    right = [usable(readings, n) for n in cfg.right or []]
+    has_left = any(v is not None for v in left)
+    has_right = any(v is not None for v in right)
+    centre = usable(readings, cfg.centre)
+    total = sum(max(r.count, 0) for r in readings.values())
+    if total < cfg.min_features:
+        return "blind"
+    limit = cfg.exit_tau_s if was == "turn" else cfg.turn_tau_s
+    if centre is not None and centre < limit:
+        return "turn"
+    if approach(readings, cfg, history):
+        return "turn"
+    if not has_left and not has_right:
+        return "blind"
+    if cfg.imbalance is not None:
+        for lv, rv in zip(left, right, strict=False):  # extra ROIs on one side: unpaired
+            if lv is not None and rv is not None and abs(lv - rv) / (lv + rv) >= cfg.imbalance:
+                return "turn"
+    if jumped(readings, cfg, history) or emptied(readings, cfg, history):
+        return "turn"
+    if has_left and has_right:
+        return "corridor"
+    return "wall_left" if has_left else "wall_right"
+
+
+def open_side(
+    readings: Readings, cfg: Classify, history: History | None, prefer: str = "left"
+) -> float:
+    """Which way to turn, +1 left or -1 right, chosen once per manoeuvre.
+
+    In order: the mirrored pairs that both have a reading (turn towards the larger
+    taus: the side that is farther away); a side that emptied since the last decision
+    (its wall ended); a side with no reading while the other has one (nothing close
+    there); ``prefer``. A missing reading alone is weak evidence of an opening — on a
+    sparse wall a ROI is often empty next to a wall — so it comes after the taus.
+    """
+    score, total = 0.0, 0.0
+    for ln, rn in zip(cfg.left or [], cfg.right or [], strict=False):
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is not None and rv is not None:
+            score, total = score + lv - rv, total + lv + rv
+    if total > 0.0 and abs(score) >= 0.02 * total:
+        return 1.0 if score > 0 else -1.0
+    gone = emptied(readings, cfg, history) if cfg.empty is not None else set()
+    if len(gone) == 1:
+        return 1.0 if "left" in gone else -1.0
+    has_left = any(usable(readings, n) is not None for n in cfg.left or [])
+    has_right = any(usable(readings, n) is not None for n in cfg.right or [])
+    if has_left != has_right:
+        return -1.0 if has_left else 1.0
+    if total > 0.0 and score != 0.0:
+        return 1.0 if score > 0 else -1.0
+    return 1.0 if prefer == "left" else -1.0
+
+
+def free_ahead(readings: Readings, cfg: Classify, near_tau_s: float) -> bool:
+    """Whether readings showed free space: no ROI nearer than ``near_tau_s`` and the
+    centre (where it has a reading) not within the turn threshold."""
+    centre = usable(readings, cfg.centre)
+    if centre is not None and centre < cfg.turn_tau_s:
+        return False
+    return all((v := usable(readings, n)) is None or v >= near_tau_s for n in readings)
+
+
+def average_readings(window: Sequence[Readings]) -> dict[str, RoiReading]:
+    """Per ROI: mean of the usable values over the window (None if there were none),
+    and the mean feature count."""
+    names: dict[str, None] = {}
+    for readings in window:
+        names.update(dict.fromkeys(readings))
+    out: dict[str, RoiReading] = {}
+    for name in names:
+        values = [v for r in window if (v := usable(r, name)) is not None]
+        counts = [r[name].count for r in window if name in r]
+        value = sum(values) / len(values) if values else None
+        out[name] = RoiReading(name, value, round(sum(counts) / max(len(counts), 1)))
+    return out

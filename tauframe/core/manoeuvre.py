@@ -1,0 +1,83 @@
+"""The supervisor's memory across decisions: measured heading, committed manoeuvres,
+blind recovery.
+
+Why committed: a turn classified from one sense window is otherwise undone by the
+next one. Slowing down for the turn doubles every tau, and a body that responds
+slowly has barely started turning by then, so the next window looks like a corridor
+again and the corridor law drives on into the outer wall (issue 12). A manoeuvre is
+therefore held, in the direction chosen once, until an exit condition holds.
+
+The heading is what the platform measures (``Frame.motion``: a gyro's yaw rate,
+integrated here, or an odometry heading), never ground truth.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from tauframe.core.types import Motion
+
+
+def wrap(a: float) -> float:
+    """An angle difference in (-pi, pi]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class HeadingTracker:
+    """The measured heading, unwrapped: odometry's heading if the platform gives one,
+    else the integral of its yaw rate. ``value`` is None until something is measured.
+
+    The yaw rate at a frame describes the interval that ended at that frame, so it is
+    integrated over the time since the previous frame."""
+
+    def __init__(self) -> None:
+        self.value: float | None = None
+        self._t: float | None = None
+        self._odom: float | None = None
+
+    def update(self, t: float, motion: Motion | None) -> None:
+        if motion is not None and motion.heading is not None and math.isfinite(motion.heading):
+            if self._odom is not None and self.value is not None:
+                self.value += wrap(motion.heading - self._odom)
+            elif self.value is None:
+                self.value = 0.0
+            self._odom = motion.heading
+        elif motion is not None and motion.yaw_rate is not None and math.isfinite(motion.yaw_rate):
+            if self.value is None:
+                self.value = 0.0
+            elif self._t is not None and t > self._t:
+                self.value += motion.yaw_rate * (t - self._t)
+        self._t = t
+
+
+@dataclass(frozen=True)
+class Manoeuvre:
+    """A committed turn: started at ``t0`` and measured heading ``h0`` (None without a
+    measured yaw), turning towards ``direction`` (+1 left, -1 right)."""
+
+    t0: float
+    h0: float | None
+    direction: float
+
+    def turned(self, heading: float | None) -> float | None:
+        """|heading change| since the start, or None without a measured heading."""
+        if heading is None or self.h0 is None:
+            return None
+        return abs(heading - self.h0)
+
+
+@dataclass(frozen=True)
+class Recovery:
+    """Blind after readings that were not free: rotate in place towards ``direction``
+    from ``t0`` / heading ``h0`` until the rotation is done and features are back."""
+
+    t0: float
+    h0: float | None
+    direction: float
+
+    def rotated(self, t: float, heading: float | None, rate: float) -> float:
+        """The rotation so far: measured where possible, else rate x time."""
+        if heading is not None and self.h0 is not None:
+            return abs(heading - self.h0)
+        return rate * (t - self.t0)
