@@ -145,6 +145,12 @@ class Classify(Strict):
     approach_tau_s: float | None = Field(
         None, gt=0.0, description="both outer taus must be below this; default turn_tau_s"
     )
+    flat: float | None = Field(
+        None,
+        gt=0.0,
+        description="inner / outer tau of a side at most this (a frontal wall: equal"
+        " taus), on both sides, within approach_tau_s: wall ahead, turn",
+    )
     empty: float | None = Field(
         None,
         gt=0.0,
@@ -183,17 +189,17 @@ class Blind(Strict):
     """What to do with no lateral cue (docs/control.md, "Blind").
 
     ``stop`` stops (a stopped robot sees no flow, so this ends the run safely).
-    ``slow`` creeps straight at ``speed``, but only if the last readings before the
-    loss showed free space ahead; otherwise it stops. ``recover`` creeps likewise
-    when it was free; when it was not, it rotates in place towards the side that was
-    open by at least ``rotate_rad`` and until features are back, then creeps to
-    measure tau again. Neither drives forward into what it last saw.
+    ``slow`` creeps straight at ``speed``, but only as far as the last readings before
+    the loss showed free space (the nearest tau x the speed it was sensed at, less
+    ``clearance_m``), then stops. ``recover`` creeps likewise, then rotates in place
+    towards the side that was open by at least ``rotate_rad`` and until features are
+    back, then creeps to measure tau again. Neither drives into what it last saw.
     """
 
     action: Literal["stop", "slow", "recover"] = "stop"
     speed: float = Field(0.1, ge=0.0, description="forward speed for 'slow' and 'recover'")
-    near_tau_s: float = Field(
-        1.5, gt=0.0, description="a last reading below this (any ROI) means not free"
+    clearance_m: float = Field(
+        1.0, ge=0.0, description="stop creeping this far short of the nearest point last seen"
     )
     rotate_u: float = Field(0.5, gt=0.0, description="recover: turn rate in place, rad/s")
     rotate_rad: float = Field(

@@ -72,6 +72,33 @@ def approach(readings: Readings, cfg: Classify, history: History | None) -> bool
     return (left and right) or ((left or right) and centre)
 
 
+def flat(readings: Readings, cfg: Classify) -> bool:
+    """A wall ahead from one sense window: every point of a wall square to the heading
+    has the same time-to-transit, so the inner and outer ROIs of a side read the same
+    tau, while along a side wall the inner ROI (a smaller angle) sees farther and reads
+    a larger one (tan 35 / tan 17.5 = 2.2 for the paper ROIs; about 1.5 measured). A
+    side is flat when inner / outer <= ``flat``, both below ``approach_tau_s``; a wall
+    ahead is both sides flat, or one side flat and the centre below it too or no
+    reading on the other side."""
+    if cfg.flat is None:
+        return False
+
+    def side(names: Sequence[str]) -> bool:
+        taus = [usable(readings, n) for n in names]
+        inner, outer = (taus[0], taus[-1]) if len(taus) >= 2 else (None, None)
+        if inner is None or outer is None or max(inner, outer) >= cfg.ahead_tau_s:
+            return False
+        return inner / outer <= cfg.flat  # type: ignore[operator]
+
+    left, right = side(cfg.left or []), side(cfg.right or [])
+    centre = usable(readings, cfg.centre)
+    ahead = centre is not None and centre < cfg.ahead_tau_s
+    # one side flat and nothing at all on the other (its wall ended, or a sparse wall
+    # gave no reading) is as good as both: nothing contradicts the wall ahead
+    lone = not any(usable(readings, n) is not None for n in (cfg.right if left else cfg.left) or [])
+    return (left and right) or ((left or right) and (ahead or lone))
+
+
 def emptied(readings: Readings, cfg: Classify, history: History | None) -> set[str]:
     """Sides ("left", "right") whose feature count collapsed since the last decision:
     the wall there ended (an opening), or turned away out of view. A side needs at
@@ -126,7 +153,7 @@ def classify(
     limit = cfg.exit_tau_s if was == "turn" else cfg.turn_tau_s
     if centre is not None and centre < limit:
         return "turn"
-    if approach(readings, cfg, history):
+    if approach(readings, cfg, history) or flat(readings, cfg):
         return "turn"
     if not has_left and not has_right:
         return "blind"
@@ -171,13 +198,16 @@ def open_side(
     return 1.0 if prefer == "left" else -1.0
 
 
-def free_ahead(readings: Readings, cfg: Classify, near_tau_s: float) -> bool:
-    """Whether readings showed free space: no ROI nearer than ``near_tau_s`` and the
-    centre (where it has a reading) not within the turn threshold."""
+def free_distance(readings: Readings, cfg: Classify, speed: float) -> float:
+    """How far ahead the readings showed free space, in metres: tau is the time until a
+    seen point crosses the plane through the robot square to its heading, so tau x
+    speed is its distance along the heading; the nearest one bounds a blind creep.
+    Zero when the centre was within the turn threshold; infinite with no reading."""
     centre = usable(readings, cfg.centre)
     if centre is not None and centre < cfg.turn_tau_s:
-        return False
-    return all((v := usable(readings, n)) is None or v >= near_tau_s for n in readings)
+        return 0.0
+    taus = [v for n in readings if (v := usable(readings, n)) is not None]
+    return min(taus) * speed if taus else math.inf
 
 
 def average_readings(window: Sequence[Readings]) -> dict[str, RoiReading]:

@@ -28,7 +28,7 @@ from tauframe.core.classify import (
     History,
     average_readings,
     classify,
-    free_ahead,
+    free_distance,
     open_side,
     usable,
 )
@@ -76,7 +76,10 @@ class Supervisor:
         self.manoeuvre: Manoeuvre | None = None
         self.recovery: Recovery | None = None
         self._seen: Readings | None = None  # the last readings that were not blind
-        self._free = True  # whether they showed free space ahead
+        self._free_m = math.inf  # how far ahead they showed free space
+        self._blind_since: float | None = None
+        self._probe_since: float | None = None
+        self._turned_to: float | None = None  # the direction of the last manoeuvre
 
     # -- classification and selection ------------------------------------------------
     def history(self, t: float) -> History | None:
@@ -132,11 +135,13 @@ class Supervisor:
         if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
             self.manoeuvre = None
             return env
-        if env == "blind":  # the blind fallback acts; the manoeuvre waits for features
-            return env
         enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
         if enough and env != "turn":
-            self.manoeuvre = None
+            # done; blind here hands over to the blind fallback, which rotates on
+            # the same way (``_turned_to``) rather than choosing again
+            self.manoeuvre, self._turned_to = None, m.direction
+            return env
+        if env == "blind":  # the fallback turns in place; the manoeuvre waits for features
             return env
         return "turn"
 
@@ -229,9 +234,11 @@ class Supervisor:
         self._last_v = self._v
         if raw != "blind":
             self._seen, self.recovery = readings, None
-            self._free = env != "turn" and free_ahead(
-                readings, self.config.classify, self.config.blind.near_tau_s
-            )
+            self._blind_since = self._probe_since = None
+            if self.manoeuvre is not None or env != "turn":
+                self._turned_to = None
+            free = free_distance(readings, self.config.classify, self._v)
+            self._free_m = 0.0 if env == "turn" else free
         if law is None:
             return Decision(self._blind_command(t, phase, readings), env)
         cmd = self._run(law, readings, t, phase)
@@ -260,12 +267,16 @@ class Supervisor:
 
     def _blind_command(self, t: float, phase: str, readings: Readings) -> Command:
         """The fallback (docs/control.md, "Blind"): never forward into what was last
-        seen. Creeping needs free space in the last readings; ``recover`` otherwise
-        rotates in place towards the open side until features are back."""
+        seen. It creeps only as far as the last readings showed free space, less
+        ``clearance_m``; then ``slow`` stops and ``recover`` rotates in place towards
+        the open side until features are back."""
         b = self.config.blind
         if b.action == "stop":
             return Command(0.0, 0.0, "blind", phase)
-        if self._free and self.manoeuvre is None:
+        if self._blind_since is None:
+            self._blind_since = t
+        crept = (t - self._blind_since) * b.speed
+        if self.manoeuvre is None and crept < self._free_m - b.clearance_m:
             return Command(b.speed, 0.0, "blind", phase)
         if b.action == "slow":
             return Command(0.0, 0.0, "blind", phase)
@@ -274,13 +285,20 @@ class Supervisor:
         h = self.heading.value
         if self.recovery is None:
             seen = self._seen if self._seen is not None else readings
-            d = open_side(seen, self.config.classify, None, self.config.commit.prefer)
+            d = self._turned_to or open_side(
+                seen, self.config.classify, None, self.config.commit.prefer
+            )
             self.recovery = Recovery(t, h, d)
         r = self.recovery
         turned = r.rotated(t, h, b.rotate_u)
         features = sum(max(x.count, 0) for x in readings.values())
         if turned >= b.rotate_rad and features >= max(self.config.classify.min_features, 10):
-            return Command(b.speed, 0.0, "blind", phase)  # a new view: creep to measure it
+            # a new view: creep to measure it, no farther than clearance_m unseen
+            if self._probe_since is None:
+                self._probe_since = t
+            if (t - self._probe_since) * b.speed < b.clearance_m:
+                return Command(b.speed, 0.0, "blind", phase)
+            self.recovery, self._probe_since = Recovery(t, h, r.direction), None
         if turned >= 2.0 * math.pi:
             return Command(0.0, 0.0, "blind", phase)  # nothing anywhere: give up, stopped
         return Command(0.0, r.direction * b.rotate_u, "blind", phase)

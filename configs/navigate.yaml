@@ -1,0 +1,55 @@
+# One pipeline and supervisor for every world kind, with no edits (issue 12):
+# corridors, L turns either way, S, U, Z, a single wall on either side, an obstacle
+# in the way (open_box). Pick the world on the command line:
+#
+#   tauframe run configs/navigate.yaml                                   # straight corridor
+#   tauframe run configs/navigate.yaml --set platform.world.kind=L --set platform.world.turn=right
+#   tauframe run configs/navigate.yaml --set platform.world.kind=single_wall --set platform.world.wall_side=right
+#   tauframe run configs/navigate.yaml --set platform.world.kind=open_box
+#   tauframe run configs/navigate.yaml --set platform.robot.model=skid_steer
+#
+# What makes it general (docs/control.md, "Supervisor"): the wall ahead is found
+# without features on it (both sides' taus falling together, classify.approach_rate);
+# a classified turn is committed in one direction until the measured heading has
+# changed and the view is a corridor again (supervisor.commit); act phases last until
+# the measured heading change is reached, so a slow skid-steer body turns by what was
+# asked (sense_act.act_until: heading); the blind fallback never creeps into what it
+# last saw (blind: recover). Results: docs/robustness.md.
+version: 1
+seed: 0
+platform:
+  type: pybullet
+  seed: 0
+  world: {kind: corridor, width_m: 3.85, wall_height_m: 2.5}
+  texture: {kind: bernoulli, p: 0.08, cell_m: 0.1}
+  camera: {width: 320, height: 240, hfov_rad: 1.518, fps: 15, height_m: 0.4}
+  robot: {model: unicycle, radius_m: 0.3, jitter_offset_m: 0.1, jitter_yaw_rad: 0.05}
+  renderer: auto
+  max_time_s: 90
+detector: {type: orb}
+flow: {type: pyrlk, win_size: 15, max_level: 3, fb_max_px: 1.0}
+tau: {type: radial, form: midpoint, derotate: true}
+rois: {type: paper5, statistic: median, min_count: 5}
+controllers:
+  balance:
+    type: tau_balancing
+    v: 1.0
+    max_u: 1.0
+    pairs:
+      - {left: fl, right: fr, k: 0.1}
+      - {left: l, right: r, k: 0.1}
+  corner: {type: turn, v: 0.5, max_u: 1.0}
+  wall_left: {type: single_wall, roi: fl, side: left, k: 1.0, c: auto, v: 1.0, max_u: 1.0}
+  wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, v: 1.0, max_u: 1.0}
+supervisor:
+  redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
+  sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5}
+  classify: {turn_tau_s: 4.0, flat: 1.2}
+  commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0}
+  blind: {action: recover, speed: 0.3, clearance_m: 1.0}
+  rules:
+    - {when: corridor, use: balance}
+    - {when: turn, use: corner}
+    - {when: wall_left, use: wall_left}
+    - {when: wall_right, use: wall_right}
+    - {when: any, use: balance}
