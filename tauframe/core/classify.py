@@ -74,29 +74,24 @@ def approach(readings: Readings, cfg: Classify, history: History | None) -> bool
 
 def flat(readings: Readings, cfg: Classify) -> bool:
     """A wall ahead from one sense window: every point of a wall square to the heading
-    has the same time-to-transit, so the inner and outer ROIs of a side read the same
-    tau, while along a side wall the inner ROI (a smaller angle) sees farther and reads
-    a larger one (tan 35 / tan 17.5 = 2.2 for the paper ROIs; about 1.5 measured). A
-    side is flat when inner / outer <= ``flat``, both below ``approach_tau_s``; a wall
-    ahead is both sides flat, or one side flat and the centre below it too or no
-    reading on the other side."""
+    has the same time-to-transit, so all ROIs that see it read the same tau, while
+    along a side wall the inner ROI (a smaller angle) sees farther and reads a larger
+    one than the outer (tan 35 / tan 17.5 = 2.2 for the paper ROIs; about 1.5
+    measured). Flat: the usable taus of the side and centre ROIs, all below
+    ``approach_tau_s``, are within a factor ``flat`` of each other, and there are at
+    least three of them or an inner and an outer one of the same side (the pair that
+    tells a side wall from a frontal one)."""
     if cfg.flat is None:
         return False
+    names = [*(cfg.left or []), *(cfg.right or []), *([cfg.centre] if cfg.centre else [])]
+    taus = [v for n in names if (v := usable(readings, n)) is not None]
+    if len(taus) < 2 or max(taus) >= cfg.ahead_tau_s or max(taus) > cfg.flat * min(taus):
+        return False
 
-    def side(names: Sequence[str]) -> bool:
-        taus = [usable(readings, n) for n in names]
-        inner, outer = (taus[0], taus[-1]) if len(taus) >= 2 else (None, None)
-        if inner is None or outer is None or max(inner, outer) >= cfg.ahead_tau_s:
-            return False
-        return inner / outer <= cfg.flat  # type: ignore[operator]
+    def pair(side: Sequence[str]) -> bool:
+        return len(side) >= 2 and all(usable(readings, n) is not None for n in (side[0], side[-1]))
 
-    left, right = side(cfg.left or []), side(cfg.right or [])
-    centre = usable(readings, cfg.centre)
-    ahead = centre is not None and centre < cfg.ahead_tau_s
-    # one side flat and nothing at all on the other (its wall ended, or a sparse wall
-    # gave no reading) is as good as both: nothing contradicts the wall ahead
-    lone = not any(usable(readings, n) is not None for n in (cfg.right if left else cfg.left) or [])
-    return (left and right) or ((left or right) and (ahead or lone))
+    return len(taus) >= 3 or pair(cfg.left or []) or pair(cfg.right or [])
 
 
 def emptied(readings: Readings, cfg: Classify, history: History | None) -> set[str]:
