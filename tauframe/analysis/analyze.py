@@ -272,7 +272,15 @@ def report(args: argparse.Namespace) -> dict[str, Any]:
         "columns_per_roi": args.columns,
         "roi_angles_deg": {n: math.degrees(sum(a) / len(a)) for n, a in angles.items()},
         "sense_act": (
-            {"sense_s": sa.sense_s, "act_s": sa.act_s, "discard": sa.discard} if cycle else None
+            {
+                "sense_s": sa.sense_s,
+                "act_s": sa.act_s,
+                "discard": sa.discard,
+                "act_until": sa.act_until,
+                "max_act_s": sa.max_act_s,
+            }
+            if cycle
+            else None
         ),
         "controllers": controllers,
     }
@@ -311,6 +319,12 @@ def as_text(rep: dict[str, Any]) -> str:
             f"sense/act: sense {sa['sense_s']:g} s (first {sa['discard']:.0%} discarded),"
             f" act {sa['act_s']:g} s"
         )
+        if sa.get("act_until") == "heading":
+            lines.append(
+                "  act phases last until the measured heading change is u x act_s (at most"
+                f" {sa['max_act_s']:g} s); the model below is exact for a body that turns"
+                " at once (docs/control.md)"
+            )
     else:
         lines.append("sense/act: off (continuous control)")
     for name, r in rep["controllers"].items():

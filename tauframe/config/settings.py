@@ -246,6 +246,11 @@ class SupervisorConfig(Strict):
     dwell_s: float = Field(0.5, ge=0.0, description="minimum time a law stays selected")
     blind: Blind = Field(default_factory=Blind)
     commit: Commit = Field(default_factory=Commit)
+    headway_s: float | None = Field(
+        None,
+        gt=0.0,
+        description="speed limit: reach the nearest point last seen in no less than this",
+    )
 
     @field_validator("blind", mode="before")
     @classmethod

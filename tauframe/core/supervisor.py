@@ -72,12 +72,15 @@ class Supervisor:
         self._last_t = 0.0
         self._last_v = 0.0  # the speed the last decision's window was sensed at
         self._v = 0.0  # the speed of the last command sent
+        self._u = 0.0  # and its turn rate
+        self._t_prev: float | None = None
+        self._travel = 0.0  # metres commanded since the last readings that were not blind
+        self._v_cap = math.inf  # headway_s: the speed limit of the last decision
         self.heading = HeadingTracker()
         self.manoeuvre: Manoeuvre | None = None
         self.recovery: Recovery | None = None
         self._seen: Readings | None = None  # the last readings that were not blind
         self._free_m = math.inf  # how far ahead they showed free space
-        self._blind_since: float | None = None
         self._probe_since: float | None = None
         self._turned_to: float | None = None  # the direction of the last manoeuvre
 
@@ -165,8 +168,11 @@ class Supervisor:
         """One frame: ``motion`` (the platform's measured yaw rate or heading, if any)
         drives the lag-aware act phases and the exits of committed manoeuvres."""
         self.heading.update(t, motion)
+        if self._t_prev is not None and t > self._t_prev:
+            self._travel += max(self._v, 0.0) * (t - self._t_prev)  # commanded, since seen
+        self._t_prev = t
         decision = self._step(t, readings)
-        self._v = decision.command.v
+        self._v, self._u = decision.command.v, decision.command.u
         return decision
 
     def _step(self, t: float, readings: Readings) -> Decision:
@@ -181,7 +187,7 @@ class Supervisor:
                 self._window, self._window_cycle = [], cycle
             if frac >= self.config.sense_act.discard:
                 self._window.append(readings)
-            env = self.classify(readings, t)
+            env = "blind" if self._at_rest() else self.classify(readings, t)
             # blindness is a safety case: the fallback applies on the frame it is seen,
             # not at the next decision (the next act phase)
             if env == "blind" and "blind" not in self._rules:
@@ -190,7 +196,7 @@ class Supervisor:
             if law is None:
                 return Decision(self._blind_command(t, phase, readings), env)
             dry = self._run(law, readings, t, phase)
-            v = dry.v
+            v = min(dry.v, self._v_cap)
             if self.manoeuvre is not None and self._held is not None and self._held.command.v == 0:
                 v = min(v, self.config.blind.speed)  # turning in place: sense slowly
             return Decision(Command(v, 0.0, dry.law, phase), env)
@@ -228,13 +234,15 @@ class Supervisor:
         """Classify, commit, select and run the law: one decision."""
         hist = self.history(t)
         raw = classify(readings, self.config.classify, was=self._last_env, history=hist)
+        if self._at_rest():
+            raw = "blind"
         env = self.commit(t, raw, readings, hist)
         law = self.select(env, t)
         self._last_readings, self._last_env, self._last_t = readings, env, t
         self._last_v = self._v
         if raw != "blind":
-            self._seen, self.recovery = readings, None
-            self._blind_since = self._probe_since = None
+            self._seen, self.recovery, self._travel = readings, None, 0.0
+            self._probe_since = None
             if self.manoeuvre is not None or env != "turn":
                 self._turned_to = None
             free = free_distance(readings, self.config.classify, self._v)
@@ -244,7 +252,25 @@ class Supervisor:
         cmd = self._run(law, readings, t, phase)
         if self.manoeuvre is not None and env == "turn":
             cmd = self._committed(cmd, readings)
-        return Decision(cmd, env)
+        return Decision(self._governed(cmd, readings), env)
+
+    def _governed(self, cmd: Command, readings: Readings) -> Command:
+        """``headway_s``: no faster than reaches the nearest point seen in that time
+        (tau x the speed it was sensed at is its distance along the heading), so a
+        window sensed slowly cannot send the robot at full speed into what it saw."""
+        h = self.config.headway_s
+        if h is None:
+            return cmd
+        taus = [v for n in readings if (v := usable(readings, n)) is not None]
+        self._v_cap = min(taus) * self._last_v / h if taus and self._last_v > 0 else math.inf
+        return Command(min(cmd.v, self._v_cap), cmd.u, cmd.law, cmd.phase)
+
+    def _at_rest(self) -> bool:
+        """Whether the readings were sensed turning in place: tau needs translation,
+        so what they say is noise (derotation leaves next to no flow); only their
+        feature counts mean something. A plain stop is not this: a platform that moves
+        on its own (a replay) still gives valid taus then."""
+        return self._last_readings is not None and self._v <= 1e-3 and self._u != 0.0
 
     def _committed(self, cmd: Command, readings: Readings) -> Command:
         """The law's command bent to the manoeuvre: its direction, at least ``min_u``,
@@ -268,15 +294,12 @@ class Supervisor:
     def _blind_command(self, t: float, phase: str, readings: Readings) -> Command:
         """The fallback (docs/control.md, "Blind"): never forward into what was last
         seen. It creeps only as far as the last readings showed free space, less
-        ``clearance_m``; then ``slow`` stops and ``recover`` rotates in place towards
-        the open side until features are back."""
+        ``clearance_m`` and less what it has driven since; then ``slow`` stops and
+        ``recover`` rotates in place towards the open side until features are back."""
         b = self.config.blind
         if b.action == "stop":
             return Command(0.0, 0.0, "blind", phase)
-        if self._blind_since is None:
-            self._blind_since = t
-        crept = (t - self._blind_since) * b.speed
-        if self.manoeuvre is None and crept < self._free_m - b.clearance_m:
+        if self.manoeuvre is None and self._travel < self._free_m - b.clearance_m:
             return Command(b.speed, 0.0, "blind", phase)
         if b.action == "slow":
             return Command(0.0, 0.0, "blind", phase)

@@ -191,13 +191,13 @@ def test_blind_never_creeps_into_what_it_last_saw() -> None:
 
 
 def test_blind_creeps_no_farther_than_the_free_space_it_saw() -> None:
-    """Free readings (nearest 3 s at 1 m/s: 3 m) allow a creep of 3 - clearance_m
-    metres at ``speed``, then ``recover`` rotates."""
+    """Free readings (nearest 3 s at 1 m/s: 3 m) allow 3 - clearance_m metres, less the
+    last frame driven at 1 m/s after them, crept at ``speed``; then ``recover`` rotates."""
     sup = supervisor(
         blind={"action": "recover", "speed": 0.5, "clearance_m": 1.0}, sense_act={"enabled": False}
     )
     frames = drive(sup, [(CORRIDOR, 1.0), (BLIND, 8.0)], None)
     blind = [(t, d.command) for t, d, _ in frames if d.env == "blind"]
     crept = sum(c.v for _, c in blind) / FPS
-    assert crept == pytest.approx(3.0 - 1.0, abs=0.5 / FPS + 1e-9)
+    assert crept == pytest.approx(3.0 - 1.0 - 1.0 / FPS, abs=0.5 / FPS + 1e-9)
     assert blind[-1][1].v == 0.0 and blind[-1][1].u != 0.0
