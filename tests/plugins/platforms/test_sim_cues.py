@@ -1,0 +1,74 @@
+"""The classification cues on rendered frames: configs/navigate.yaml's perception,
+driven straight at 1 m/s (no steering) down a straight corridor and into the
+corner of an L. The frontal-wall cue (flat) and the tau trend (approach) must
+fire before the wall ahead of the L, and never in the straight corridor."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tauframe.config.model import apply_overrides, read_yaml, validate
+from tauframe.core.classify import History, approach, average_readings, flat
+from tauframe.core.pipeline import Pipeline
+from tauframe.core.types import Command, Readings
+from tauframe.extend.registry import Registry
+
+pytestmark = [pytest.mark.sim, pytest.mark.slow]
+ROOT = Path(__file__).resolve().parents[3]
+SENSE, PERIOD, DISCARD = 0.4, 0.65, 0.25
+
+
+def windows(
+    registry: Registry, tmp_path: Path, sets: list[str], seconds: float
+) -> tuple[Any, list[tuple[float, Readings, float]]]:
+    """(classify config, [(t, sense-window average, x at its end)]) for a straight drive."""
+    data = read_yaml(ROOT / "configs" / "navigate.yaml")
+    base = [
+        "platform.robot.jitter_offset_m=0",
+        "platform.robot.jitter_yaw_rad=0",
+        "platform.seed=5",
+        f"platform.cache_dir={tmp_path}",
+    ]
+    config: Any = validate(apply_overrides(data, base + sets, "test"), registry, "navigate")
+    pipeline = Pipeline(config, registry)
+    frames: list[tuple[float, Readings, float]] = []
+    with pipeline.platform as platform:
+        for frame in platform.frames():
+            assert frame.truth is not None and frame.truth.x is not None
+            frames.append((frame.t, pipeline.perceive(frame).readings, frame.truth.x))
+            platform.apply(Command(1.0, 0.0))
+            if frame.t >= seconds:
+                break
+    out = []
+    for k in range(int(seconds // PERIOD)):
+        t0 = k * PERIOD
+        kept = [r for t, r, _ in frames if t0 + DISCARD * SENSE <= t < t0 + SENSE]
+        x = next(x for t, _, x in frames if t >= t0 + SENSE)
+        out.append((t0 + SENSE, average_readings(kept), x))
+    return pipeline.supervisor.config.classify, out
+
+
+def test_sim_wall_ahead_cues_fire_at_the_corner_only(registry: Registry, tmp_path: Path) -> None:
+    cfg, corridor = windows(registry, tmp_path, ["platform.world.kind=corridor"], 8.0)
+    trend = cfg.model_copy(update={"approach_rate": 0.8})
+    assert not any(flat(r, cfg) for _, r, _ in corridor)
+    assert not any(
+        approach(b[1], trend, History(a[1], b[0] - a[0])) for a, b in itertools.pairwise(corridor)
+    )
+
+    # the L's end wall is at x = 10 + 1.925; the robot is stopped by nothing here
+    cfg, corner = windows(registry, tmp_path, ["platform.world.kind=L"], 10.5)
+    far = [r for _, r, x in corner if x < 11.925 - 5.0]
+    near = [(r, x) for _, r, x in corner if 11.925 - 3.8 <= x <= 11.925 - 1.5]
+    assert len(near) >= 3 and not any(flat(r, cfg) for r in far)
+    assert all(flat(r, cfg) for r, _ in near)
+    falling = [
+        approach(b[1], trend, History(a[1], b[0] - a[0]))
+        for a, b in itertools.pairwise(corner)
+        if 11.925 - 3.8 <= b[2] <= 11.925 - 1.5
+    ]
+    assert sum(falling) >= len(falling) - 1
