@@ -45,7 +45,7 @@ supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5}
   classify: {turn_tau_s: 4.0, flat: 1.35}
-  commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0}
+  commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0}
   headway_s: 1.5     # no faster than reaches the nearest point seen in 1.5 s
   rules:

@@ -226,7 +226,22 @@ class Commit(Strict):
     stop_tau_s: float | None = Field(
         None, gt=0.0, description="an inner ROI below this while committed: turn in place"
     )
-    prefer: Literal["left", "right"] = Field("left", description="direction when no cue decides")
+    prefer: Literal["left", "right"] = Field(
+        "left", description="direction when no cue decides, and at a T (both sides opened)"
+    )
+    open_rise: float | None = Field(
+        0.6,
+        gt=0.0,
+        description="a side ROI's tau rising by this fraction between decisions: that side"
+        " opened; remembered for memory_s, it chooses the direction; null: off",
+    )
+    memory_s: float = Field(6.0, gt=0.0, description="how long an opening is remembered")
+    continue_s: float = Field(
+        3.0, ge=0.0, description="a turn within this of the last one's end: the same way"
+    )
+    tie_s: float = Field(
+        1.5, ge=0.0, description="both sides opened within this of each other: a T (prefer)"
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> Commit:

@@ -81,11 +81,16 @@ def flat(readings: Readings, cfg: Classify) -> bool:
     ``approach_tau_s``, are within a factor ``flat`` of each other, and there are at
     least three of them or an inner and an outer one of the same side (the pair that
     tells a side wall from a frontal one)."""
+    return uniform(readings, cfg, cfg.ahead_tau_s)
+
+
+def uniform(readings: Readings, cfg: Classify, below: float = math.inf) -> bool:
+    """``flat`` without its distance limit (or with ``below`` as the limit)."""
     if cfg.flat is None:
         return False
     names = [*(cfg.left or []), *(cfg.right or []), *([cfg.centre] if cfg.centre else [])]
     taus = [v for n in names if (v := usable(readings, n)) is not None]
-    if len(taus) < 2 or max(taus) >= cfg.ahead_tau_s or max(taus) > cfg.flat * min(taus):
+    if len(taus) < 2 or max(taus) >= below or max(taus) > cfg.flat * min(taus):
         return False
 
     def pair(side: Sequence[str]) -> bool:
@@ -105,6 +110,25 @@ def emptied(readings: Readings, cfg: Classify, history: History | None) -> set[s
         before = sum(count(history.previous, n) for n in names)
         now = sum(count(readings, n) for n in names)
         if before >= 10 and now < cfg.empty * before:
+            out.add(side)
+    return out
+
+
+def rose(readings: Readings, cfg: Classify, history: History | None, fraction: float) -> set[str]:
+    """Sides ("left", "right") whose outer ROI's tau rose by at least ``fraction`` since
+    the last decision: its wall ended and the ROI now looks through the opening at
+    something farther. Remembered, it tells an L's open side long before the corner
+    (the outer ROI passes the wall's end first), and a T's two openings apart from an
+    L's one."""
+    if history is None:
+        return set()
+    out: set[str] = set()
+    for side, names in (("left", cfg.left or []), ("right", cfg.right or [])):
+        if not names:
+            continue
+        outer = names[-1]  # the widest angle passes a wall's end first, and cleanly
+        now, before = usable(readings, outer), history.before(outer)
+        if now is not None and before is not None and now >= (1.0 + fraction) * before:
             out.add(side)
     return out
 

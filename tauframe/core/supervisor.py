@@ -30,6 +30,8 @@ from tauframe.core.classify import (
     classify,
     free_distance,
     open_side,
+    rose,
+    uniform,
     usable,
 )
 from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery
@@ -83,6 +85,8 @@ class Supervisor:
         self._free_m = math.inf  # how far ahead they showed free space
         self._probe_since: float | None = None
         self._turned_to: float | None = None  # the direction of the last manoeuvre
+        self._opened: dict[str, float] = {}  # side -> when its wall was last seen to end
+        self._ended: tuple[float, float] | None = None  # when the last manoeuvre ended, its way
 
     # -- classification and selection ------------------------------------------------
     def history(self, t: float) -> History | None:
@@ -122,7 +126,10 @@ class Supervisor:
 
     def commit(self, t: float, env: str, readings: Readings, hist: History | None) -> str:
         """The class after the committed manoeuvre: "turn" while one is held. A new one
-        starts on "turn", with its direction chosen here, once; it ends when it has
+        starts on "turn", with its direction chosen here, once (the last manoeuvre's if
+        it ended within ``continue_s``; a side whose wall was seen to end within
+        ``memory_s``; both: ``prefer``; else ``open_side``); it ends
+        when it has
         turned enough (measured, or ``min_dwell_s`` without a yaw measurement) and the
         readings no longer say "turn", or unconditionally at its maxima."""
         c = self.config.commit
@@ -130,9 +137,25 @@ class Supervisor:
             return env
         m, h = self.manoeuvre, self.heading.value
         if m is None:
+            if c.open_rise is not None and not self._at_rest():
+                # a rise to a uniform view is the outer ROI finding the wall ahead, unless
+                # the other side has just opened too (a T: both see its far wall then)
+                flat_view = uniform(readings, self.config.classify)
+                for side in rose(readings, self.config.classify, hist, c.open_rise):
+                    other = self._opened.get("right" if side == "left" else "left")
+                    if not flat_view or (other is not None and t - other <= c.tie_s):
+                        self._opened[side] = t
             if env == "turn":
-                d = open_side(readings, self.config.classify, hist, c.prefer)
-                self.manoeuvre = Manoeuvre(t, h, d)
+                recent = {k: w for k, w in self._opened.items() if t - w <= c.memory_s}
+                if self._ended is not None and t - self._ended[0] <= c.continue_s:
+                    d = self._ended[1]  # the last turn, stopped short: carry on the same way
+                elif len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
+                    d = 1.0 if c.prefer == "left" else -1.0  # both ended: a T, the setting's
+                elif recent:  # one wall ended (the latest): an L's open side
+                    d = 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
+                else:
+                    d = open_side(readings, self.config.classify, hist, c.prefer)
+                self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
             return env
         turned = m.turned(h)
         if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
@@ -143,6 +166,7 @@ class Supervisor:
             # done; blind here hands over to the blind fallback, which rotates on
             # the same way (``_turned_to``) rather than choosing again
             self.manoeuvre, self._turned_to = None, m.direction
+            self._ended = (t, m.direction)
             return env
         if env == "blind":  # the fallback turns in place; the manoeuvre waits for features
             return env

@@ -25,13 +25,13 @@ Point = tuple[float, float]
 
 #: segment lengths (m, along the centre line) of each turning kind when none are given
 DEFAULT_SEGMENTS = {"L": [10.0, 8.0], "S": [8.0, 7.0, 8.0]}
-DEFAULT_SEGMENTS.update({"U": [8.0, 7.0, 8.0], "Z": [8.0, 7.0, 8.0]})
+DEFAULT_SEGMENTS.update({"U": [8.0, 7.0, 8.0], "Z": [8.0, 7.0, 8.0], "T": [10.0, 8.0]})
 
 
 class WorldConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    kind: Literal["corridor", "L", "S", "U", "Z", "single_wall", "open_box"] = "corridor"
+    kind: Literal["corridor", "L", "S", "U", "Z", "T", "single_wall", "open_box"] = "corridor"
     file: str | None = Field(None, description="YAML world file (walls, start, goal); wins")
     width_m: float = Field(3.85, gt=0.5, description="corridor width between wall faces")
     wall_height_m: float = Field(2.5, gt=0.0)
@@ -40,7 +40,9 @@ class WorldConfig(BaseModel):
     segments_m: list[float] | None = Field(
         None, description="centre-line lengths of the straight parts (corner to corner)"
     )
-    turn: Literal["left", "right"] = "left"
+    turn: Literal["left", "right"] = Field(
+        "left", description="the first turn's side; T: the branch the goal is in"
+    )
     turn_deg: float = Field(90.0, gt=0.0, lt=150.0)
     behind_start_m: float = Field(2.0, ge=0.0, description="walls behind the start")
     beyond_goal_m: float = Field(4.0, ge=0.0, description="walls past the goal line")
@@ -165,6 +167,8 @@ def build_world(cfg: WorldConfig) -> World:
         return _single_wall(cfg)
     if cfg.kind == "open_box":
         return _open_box(cfg)
+    if cfg.kind == "T":
+        return _t_junction(cfg, cfg.segments_m or DEFAULT_SEGMENTS["T"])
     segments = cfg.segments_m or (
         [cfg.length_m] if cfg.kind == "corridor" else DEFAULT_SEGMENTS[cfg.kind]
     )
@@ -222,6 +226,33 @@ def corridor(cfg: WorldConfig, segments: list[float], turns: list[float]) -> Wor
     half = cfg.width_m / 2
     goal = (_pt(end + n * half), _pt(end - n * half))
     return World(cfg.kind, tuple(walls), (0.0, 0.0, 0.0), goal, tuple(centre), cfg.width_m)
+
+
+def _t_junction(cfg: WorldConfig, segments: list[float]) -> World:
+    """A stem along +x ending in a cross corridor open both ways; the goal is in the
+    branch ``turn``, so the robot must choose it (the supervisor's ``commit.prefer``
+    when nothing else tells the two branches apart)."""
+    from tauframe.errors import ConfigError
+
+    if len(segments) != 2:
+        raise ConfigError(
+            [f"platform.world.segments_m: a T has 2 lengths (stem, branch); got {len(segments)}"]
+        )
+    stem, branch = segments
+    w, t, h = cfg.width_m, cfg.wall_thickness_m, cfg.wall_height_m
+    near, mid = stem - w / 2, (w + t) / 2  # the branches' near face; slab centre offset
+    far = branch + cfg.beyond_goal_m
+    walls = (
+        Wall((-cfg.behind_start_m, mid), (near - t, mid), t, h, -1),  # stem, left
+        Wall((-cfg.behind_start_m, -mid), (near - t, -mid), t, h, 1),  # stem, right
+        Wall((stem + mid, -far), (stem + mid, far), t, h, 1),  # across the end
+        Wall((near - t / 2, w / 2), (near - t / 2, far), t, h, -1),  # left branch, near side
+        Wall((near - t / 2, -w / 2), (near - t / 2, -far), t, h, 1),  # right branch
+    )
+    s = 1.0 if cfg.turn == "left" else -1.0
+    goal = ((stem - w / 2, s * branch), (stem + w / 2, s * branch))
+    centre = ((0.0, 0.0), (stem, 0.0), (stem, s * branch))
+    return World("T", walls, (0.0, 0.0, 0.0), goal, centre, w)
 
 
 def _single_wall(cfg: WorldConfig) -> World:
