@@ -19,6 +19,8 @@ from tauframe.core.classify import (
     free_distance,
     jumped,
     open_side,
+    rose,
+    uniform,
 )
 from tauframe.core.types import RoiReading
 
@@ -146,3 +148,21 @@ def test_free_distance_is_the_nearest_tau_times_speed() -> None:
     )
     assert free_distance(rd({"c": 2.0, "l": 9.0}), CFG, 1.0) == 0.0  # wall ahead
     assert free_distance(rd({}), CFG, 1.0) == math.inf
+
+
+def test_rose_marks_the_side_whose_outer_roi_looks_through_an_opening() -> None:
+    before = corridor()
+    # the left wall ended: fl now sees the far wall at 5.5 s instead of the side wall
+    after = rd({**{n: r.value for n, r in before.items()}, "fl": 5.5})
+    assert rose(after, CFG, History(before, 0.65), 0.4) == {"left"}
+    # an inner ROI's flicker is not an opening (its view is long and sparse)
+    noisy = rd({**{n: r.value for n, r in before.items()}, "l": 12.0})
+    assert rose(noisy, CFG, History(before, 0.65), 0.4) == set()
+    # slowing down doubles every tau; rescaled, nothing rose
+    slow = corridor(v=0.5)
+    assert rose(slow, CFG, History(before, 0.65, scale=2.0), 0.4) == set()
+
+
+def test_uniform_is_flat_without_the_distance_limit() -> None:
+    assert uniform(frontal(6.0), CFG) and not flat(frontal(6.0), CFG)
+    assert not uniform(corridor(), CFG)

@@ -201,3 +201,32 @@ def test_blind_creeps_no_farther_than_the_free_space_it_saw() -> None:
     crept = sum(c.v for _, c in blind) / FPS
     assert crept == pytest.approx(3.0 - 1.0 - 1.0 / FPS, abs=0.5 / FPS + 1e-9)
     assert blind[-1][1].v == 0.0 and blind[-1][1].u != 0.0
+
+
+def side_opened(side: str) -> dict[str, RoiReading]:
+    """CORRIDOR with the outer ROI of ``side`` looking through an opening (6 s)."""
+    fl, fr = (6.0, 3.0) if side == "left" else (3.1, 6.0)
+    return rd(fl, 4.7, None, 4.8, fr)
+
+
+@pytest.mark.parametrize(
+    ("opened", "prefer", "expected"),
+    [
+        (["left"], "right", 1.0),  # an L to the left: the opening wins over prefer
+        (["right"], "left", -1.0),
+        (["left", "right"], "right", -1.0),  # a T: both ended together, prefer decides
+        (["left", "right"], "left", 1.0),
+    ],
+)
+def test_direction_from_the_wall_that_ended(
+    opened: list[str], prefer: str, expected: float
+) -> None:
+    """The corner readings favour neither side; what decides is which outer ROI saw its
+    wall end in the seconds before (both within tie_s: a T, ``commit.prefer``)."""
+    both = rd(6.0, 4.7, None, 4.8, 6.0)
+    view = both if len(opened) == 2 else side_opened(opened[0])
+    corner = rd(3.0, 3.0, 2.5, 3.0, 3.0)  # a frontal wall, no side farther
+    sup = supervisor(commit={"prefer": prefer})
+    frames = drive(sup, [(CORRIDOR, 1.3), (view, 1.3), (corner, 0.65)], None)
+    us = [d.command.u for _, d, _ in frames if d.env == "turn" and d.command.phase == "act"]
+    assert us and all(u * expected > 0 for u in us)

@@ -143,7 +143,10 @@ def test_sweep_shipped_sweep_files_validate_all_their_runs() -> None:
     files = [p for p in sorted((ROOT / "configs").rglob("*.yaml")) if is_sweep_file(p)]
     assert {"detectors.yaml", "derotation.yaml", "sense_act_tau.yaml"} <= {p.name for p in files}
     for path in files:
-        assert expand(read_sweep(path), path, reg), path
+        spec = read_sweep(path)
+        if path.parent.name == "suites":  # thousands of runs: every cell, one seed each
+            spec = spec.model_copy(update={"seeds": spec.seed_list[:1]})
+        assert expand(spec, path, reg), path
     assert not is_sweep_file(ROOT / "configs" / "corridor.yaml")
 
 

@@ -141,3 +141,19 @@ def test_episode_goal_centring_and_speed() -> None:
     assert m["centering_rms_m"] == pytest.approx(0.1)
     assert m["sim_time_s"] == 2.0
     assert m["mean_speed_mps"] == pytest.approx(m["path_length_m"] / 2.0, abs=1e-4)
+
+
+@pytest.mark.parametrize("branch", ["left", "right"])
+def test_world_t_junction_is_open_both_ways_with_the_goal_in_one_branch(branch: str) -> None:
+    w = build_world(WorldConfig(kind="T", width_m=3.0, segments_m=[10.0, 8.0], turn=branch))
+    s = 1.0 if branch == "left" else -1.0
+    assert w.wall_distance(5.0, 0.0) == pytest.approx(1.5)  # the stem: half a width
+    assert w.wall_distance(10.0, 0.0) == pytest.approx(1.5)  # the junction: far wall 1.5 ahead
+    for side in (1.0, -1.0):  # both branches are corridors 3 m wide, open 8 m and more
+        assert w.wall_distance(10.0, side * 6.0) == pytest.approx(1.5)
+    assert w.crossed_goal((10.0, s * 7.9), (10.0, s * 8.1))
+    assert not w.crossed_goal((10.0, -s * 7.9), (10.0, -s * 8.1))  # the other branch
+    assert w.straight_offset(5.0, 0.2) == pytest.approx(0.2)
+    assert w.straight_offset(9.7, s * 5.0) == pytest.approx(0.3 * s)  # in the goal branch
+    with pytest.raises(ConfigError, match="a T has 2 lengths"):
+        build_world(WorldConfig(kind="T", segments_m=[10.0]))

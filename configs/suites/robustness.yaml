@@ -1,0 +1,40 @@
+# The robustness suite of issue 12: configs/navigate.yaml, unedited, over every world
+# kind x robot body x wall texture x camera rate x corridor width x start pose,
+# 20 seeds per cell (13 worlds x 32 cells x 20 seeds = 8320 runs). A sweep file.
+#
+#   tauframe sweep configs/suites/robustness.yaml --workers 16     # -> runs/sweeps/robustness/
+#   tauframe sweep configs/suites/robustness.yaml --dry-run        # list the runs
+#   tauframe report runs/sweeps/robustness
+#
+# Seeds 2000-2019 were never used while tuning (11-15 were; 1000-1009 measured the
+# table in docs/robustness.md). The T branch is chosen by supervisor.commit.prefer,
+# the goal's branch by platform.world.turn; both are set together per world below.
+description: "Issue 12 robustness: navigate.yaml over worlds x robot x texture x fps x width x start pose, 20 seeds"
+base: ../navigate.yaml
+set:
+  platform.max_time_s: 90
+worlds:
+  corridor: {platform.world.kind: corridor}
+  L_left: {platform.world.kind: L, platform.world.turn: left}
+  L_right: {platform.world.kind: L, platform.world.turn: right}
+  L_45: {platform.world.kind: L, platform.world.turn_deg: 45}
+  L_135: {platform.world.kind: L, platform.world.turn_deg: 135}
+  S: {platform.world.kind: S}
+  U: {platform.world.kind: U}
+  Z: {platform.world.kind: Z}
+  single_wall_left: {platform.world.kind: single_wall, platform.world.wall_side: left}
+  single_wall_right: {platform.world.kind: single_wall, platform.world.wall_side: right}
+  open_box: {platform.world.kind: open_box}
+  T_left: {platform.world.kind: T, platform.world.turn: left, supervisor.commit.prefer: left}
+  T_right: {platform.world.kind: T, platform.world.turn: right, supervisor.commit.prefer: right}
+grid:
+  platform.robot.model: [unicycle, skid_steer]
+  platform.texture.kind: [bernoulli, posters]
+  platform.camera.fps: [15, 30]
+  platform.world.width_m: [3.85, 3.0]
+zip:
+  platform.robot.start_offset_m: [0.0, 0.9]
+  platform.robot.start_yaw_rad: [0.0, 0.3]
+seeds: [2000, 2001, 2002, 2003, 2004, 2005, 2006, 2007, 2008, 2009,
+        2010, 2011, 2012, 2013, 2014, 2015, 2016, 2017, 2018, 2019]
+metrics: [success, collided, outcome, time_to_goal_s, centering_rms_m, min_wall_distance_m]
