@@ -234,11 +234,18 @@ class Supervisor:
 
     def _act_continues(self, t: float, cycle: int) -> bool:
         """Whether the act phase that just ran out of act_s is held on: with
-        ``act_until: heading`` it lasts until the measured heading change reaches
-        ``heading_tolerance`` of u x act_s, or ``max_act_s`` — a body that is slow to
-        respond turns by what was asked, not by what act_s allowed it."""
+        ``act_until: heading``, during a committed manoeuvre or a blind rotation, it
+        lasts until the measured heading change reaches ``heading_tolerance`` of
+        u x act_s, or ``max_act_s`` — a body that is slow to respond turns by what was
+        asked, not by what act_s allowed it. Balancing corrections keep act_s: held
+        for up to max_act_s at full speed they only delay the next decision."""
         sa = self.config.sense_act
         if sa.act_until != "heading" or self._act is None or cycle != self._decided_cycle + 1:
+            return False
+        turning = self.manoeuvre is not None or (
+            self._held is not None and self._held.command.law == "blind"
+        )
+        if not turning:  # a balancing correction: a long act phase would only delay sensing
             return False
         t_start, h_start, target = self._act
         h = self.heading.value

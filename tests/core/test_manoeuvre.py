@@ -147,7 +147,7 @@ def test_heading_act_phases_turn_by_what_was_asked(lag_s: float) -> None:
     per_act = []
     for until in ("heading", "time"):
         body = Body(lag_s)
-        sup = supervisor(sense_act={"act_until": until}, commit={"enabled": False})
+        sup = supervisor(sense_act={"act_until": until})
         frames = drive(sup, [(CORNER, 0.65 * 4)], body)
         act = [(t, d, h) for t, d, h in frames if d.command.phase == "act"]
         u = act[0][1].command.u
@@ -162,6 +162,17 @@ def test_heading_act_phases_turn_by_what_was_asked(lag_s: float) -> None:
         assert heading == pytest.approx(time)  # a unicycle: the same act phases
     else:
         assert time < 0.5 and heading > 1.5 * time
+
+
+def test_balancing_act_phases_keep_act_s_on_a_slow_body() -> None:
+    """Outside a manoeuvre a small correction is not held on: on the slow body a
+    0.1 rad/s correction would need seconds at full speed without a decision."""
+    frames = drive(
+        supervisor(sense_act={"act_until": "heading"}), [(CORRIDOR, 0.65 * 4)], Body(0.8)
+    )
+    act = [t for t, d, _ in frames if d.command.phase == "act"]
+    assert act and all(d.command.u != 0 for t, d, _ in frames if t in act)
+    assert len(act) <= 4 * 4  # at most ceil(act_s x fps) act frames per cycle
 
 
 def test_heading_tracker_integrates_yaw_rate_or_follows_odometry() -> None:
