@@ -7,14 +7,19 @@
 #   tauframe run configs/navigate.yaml --set platform.world.kind=single_wall --set platform.world.wall_side=right
 #   tauframe run configs/navigate.yaml --set platform.world.kind=open_box
 #   tauframe run configs/navigate.yaml --set platform.robot.model=skid_steer
+#   tauframe run configs/navigate.yaml --set platform.world.kind=T --set platform.world.turn=right \
+#       --set supervisor.commit.prefer=right
 #
-# What makes it general (docs/control.md, "Supervisor"): the wall ahead is found
-# without features on it (both sides' taus falling together, classify.approach_rate);
-# a classified turn is committed in one direction until the measured heading has
-# changed and the view is a corridor again (supervisor.commit); act phases last until
-# the measured heading change is reached, so a slow skid-steer body turns by what was
-# asked (sense_act.act_until: heading); the blind fallback never creeps into what it
-# last saw (blind: recover). Results: docs/robustness.md.
+# What makes it general (docs/control.md, "The supervisor"): the wall ahead is found
+# without features on it (all ROIs reading one tau: classify.flat); a classified turn
+# is committed, in a direction chosen once (the side whose wall was seen to end:
+# commit.open_rise; both, a T: commit.prefer), until the measured heading has changed
+# and the view is no longer "turn" (supervisor.commit); while turning, act phases last
+# until the measured heading change is reached, so a slow skid-steer body turns by
+# what was asked (sense_act.act_until: heading); the blind fallback never creeps into
+# what it last saw (blind: recover); headway_s caps the speed by the nearest point
+# seen. At a T the branch is supervisor.commit.prefer (set it with platform.world.turn).
+# Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
 platform:
