@@ -84,8 +84,17 @@ RULES: dict[str, Rule] = {
         "config may import errors, core.types, core.stages and extend",
     ),
     "tauframe.config.settings": Rule(
-        ("tauframe.errors",),
-        "config.settings (the models core reads) may import only errors",
+        ("tauframe.errors", "tauframe.config.base", "tauframe.config.faults"),
+        "config.settings (the models core reads) may import only errors, config.base and"
+        " config.faults",
+    ),
+    "tauframe.config.faults": Rule(
+        ("tauframe.errors", "tauframe.config.base"),
+        "config.faults (the fault-injection models, re-exported by config.settings) may"
+        " import only errors and config.base",
+    ),
+    "tauframe.config.base": Rule(
+        ("tauframe.errors",), "config.base (the strict base model) may import only errors"
     ),
     "tauframe.extend": Rule(
         (

@@ -10,15 +10,28 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, Field, field_validator, model_validator
+
+from tauframe.config.base import Strict
+from tauframe.config.faults import (
+    FAULT_NAMES,
+    Blank,
+    Blur,
+    Duplicate,
+    Exposure,
+    FaultsConfig,
+    FlowCorruption,
+    FrameDrop,
+    Jitter,
+    Noise,
+    Occlusion,
+    Stall,
+    Window,
+)
 
 #: the most tracks a re-detection may ask for: the count reaches the detector's C
 #: int (ORB's nfeatures allocates for it), and 100 000 tracks is already minutes a frame
 MAX_FEATURES = 100_000
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class RoiStatistics(Strict):
@@ -104,6 +117,21 @@ class SenseAct(Strict):
     sense_s: float = Field(0.4, gt=0.0)
     act_s: float = Field(0.25, gt=0.0)
     discard: float = Field(0.25, ge=0.0, lt=1.0, description="leading fraction of sense ignored")
+    act_until: Literal["time", "heading"] = Field(
+        "heading",
+        description="heading: an act phase lasts until the measured heading change"
+        " reaches u x act_s (or max_act_s); time, or no measured yaw: act_s",
+    )
+    heading_tolerance: float = Field(
+        0.75, gt=0.0, le=1.0, description="fraction of u x act_s that ends an act phase"
+    )
+    max_act_s: float = Field(1.5, gt=0.0, description="longest act phase (act_until: heading)")
+
+    @model_validator(mode="after")
+    def _act_bounds(self) -> SenseAct:
+        if self.max_act_s < self.act_s:
+            raise ValueError(f"max_act_s ({self.max_act_s}) must be >= act_s ({self.act_s})")
+        return self
 
 
 class Classify(Strict):
@@ -130,6 +158,33 @@ class Classify(Strict):
         None, gt=0.0, description="relative change of a side ROI between decisions: turn ahead"
     )
     min_features: int = Field(0, ge=0, description="fewer features in all ROIs together: blind")
+    approach_rate: float | None = Field(
+        None,
+        gt=0.0,
+        le=2.0,
+        description="both outer ROIs' taus fall at least this fast (s per s, speed"
+        " normalised) between decisions, within approach_tau_s: wall ahead, turn",
+    )
+    approach_tau_s: float | None = Field(
+        None, gt=0.0, description="both outer taus must be below this; default turn_tau_s"
+    )
+    flat: float | None = Field(
+        None,
+        gt=0.0,
+        description="inner / outer tau of a side at most this (a frontal wall: equal"
+        " taus), on both sides, within approach_tau_s: wall ahead, turn",
+    )
+    empty: float | None = Field(
+        None,
+        gt=0.0,
+        lt=1.0,
+        description="a side whose feature count falls below this fraction of its last"
+        " count (from at least 2 x min_count) has opened: turn towards it",
+    )
+
+    @property
+    def ahead_tau_s(self) -> float:
+        return self.approach_tau_s if self.approach_tau_s is not None else self.turn_tau_s
 
     @property
     def exit_tau_s(self) -> float:
@@ -154,14 +209,71 @@ class Rule(Strict):
 
 
 class Blind(Strict):
-    """What to do with no lateral cue: stop, or drive straight at ``speed``.
+    """What to do with no lateral cue (docs/control.md, "Blind").
 
-    A stopped robot sees no flow and so never regains its readings: ``stop`` ends
-    the run safely, ``slow`` keeps looking.
+    ``stop`` stops (a stopped robot sees no flow, so this ends the run safely).
+    ``slow`` creeps straight at ``speed``, but only as far as the last readings before
+    the loss showed free space (the nearest tau x the speed it was sensed at, less
+    ``clearance_m``), then stops. ``recover`` creeps likewise, then rotates in place
+    towards the side that was open by at least ``rotate_rad`` and until features are
+    back, then creeps to measure tau again. Neither drives into what it last saw.
     """
 
-    action: Literal["stop", "slow"] = "stop"
-    speed: float = Field(0.1, ge=0.0, description="forward speed for action 'slow'")
+    action: Literal["stop", "slow", "recover"] = "stop"
+    speed: float = Field(0.1, ge=0.0, description="forward speed for 'slow' and 'recover'")
+    clearance_m: float = Field(
+        1.0, ge=0.0, description="stop creeping this far short of the nearest point last seen"
+    )
+    rotate_u: float = Field(0.5, gt=0.0, description="recover: turn rate in place, rad/s")
+    rotate_rad: float = Field(
+        0.8, gt=0.0, description="recover: rotate at least this far before creeping"
+    )
+
+
+class Commit(Strict):
+    """A committed manoeuvre: once "turn" is classified, keep turning the same way
+    (the direction is chosen once) until an exit condition holds (docs/control.md).
+
+    Exit: the measured heading change reaches ``min_heading_rad`` (platforms with a
+    yaw rate or odometry), or without one ``min_dwell_s`` has passed, and then the
+    readings no longer say "turn" (the visual "corridor again" cue). ``max_heading_rad``
+    and ``max_s`` end it unconditionally, so it cannot spin for ever.
+    """
+
+    enabled: bool = True
+    min_u: float = Field(0.5, ge=0.0, description="weakest turn rate while committed, rad/s")
+    min_heading_rad: float = Field(0.5, gt=0.0, description="measured turn before the exit")
+    max_heading_rad: float = Field(2.8, gt=0.0, description="measured turn that ends it")
+    min_dwell_s: float = Field(2.0, ge=0.0, description="without a measured yaw: least time")
+    max_s: float = Field(15.0, gt=0.0, description="longest manoeuvre")
+    stop_tau_s: float | None = Field(
+        None, gt=0.0, description="an inner ROI below this while committed: turn in place"
+    )
+    prefer: Literal["left", "right"] = Field(
+        "left", description="direction when no cue decides, and at a T (both sides opened)"
+    )
+    open_rise: float | None = Field(
+        0.6,
+        gt=0.0,
+        description="a side ROI's tau rising by this fraction between decisions: that side"
+        " opened; remembered for memory_s, it chooses the direction; null: off",
+    )
+    memory_s: float = Field(6.0, gt=0.0, description="how long an opening is remembered")
+    continue_s: float = Field(
+        3.0, ge=0.0, description="a turn within this of the last one's end: the same way"
+    )
+    tie_s: float = Field(
+        1.5, ge=0.0, description="both sides opened within this of each other: a T (prefer)"
+    )
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Commit:
+        if self.max_heading_rad <= self.min_heading_rad:
+            raise ValueError(
+                f"max_heading_rad ({self.max_heading_rad}) must exceed min_heading_rad"
+                f" ({self.min_heading_rad})"
+            )
+        return self
 
 
 class SupervisorConfig(Strict):
@@ -171,6 +283,12 @@ class SupervisorConfig(Strict):
     rules: list[Rule] = Field(default_factory=list)
     dwell_s: float = Field(0.5, ge=0.0, description="minimum time a law stays selected")
     blind: Blind = Field(default_factory=Blind)
+    commit: Commit = Field(default_factory=Commit)
+    headway_s: float | None = Field(
+        None,
+        gt=0.0,
+        description="speed limit: reach the nearest point last seen in no less than this",
+    )
 
     @field_validator("blind", mode="before")
     @classmethod
@@ -190,140 +308,6 @@ class SupervisorConfig(Strict):
 class RunConfig(Strict):
     max_frames: int | None = Field(None, gt=0)
     flush_s: float = Field(1.0, gt=0.0, le=1.0, description="frames.csv flush interval")
-
-
-# --- injected faults (tauframe/faults.py) ------------------------------------------
-
-
-class Window(Strict):
-    """When a fault is active: seconds of the platform clock since the first frame."""
-
-    start_s: float = Field(0.0, ge=0.0, description="active from this time")
-    stop_s: float | None = Field(None, gt=0.0, description="active until this time; default: end")
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Window:
-        if self.stop_s is not None and self.stop_s <= self.start_s:
-            raise ValueError(
-                f"stop_s ({self.stop_s}) must be greater than start_s ({self.start_s})"
-            )
-        return self
-
-
-class FrameDrop(Window):
-    p: float = Field(ge=0.0, le=1.0, description="probability that a frame is lost")
-
-
-class Duplicate(Window):
-    """``stale``: the previous image arrives again with this frame's time (a driver
-    re-sending its last buffer); ``repeat``: the same frame, time included, arrives
-    twice (the tracker gives no flow for a frame not later than the last)."""
-
-    p: float = Field(ge=0.0, le=1.0, description="probability that a frame is a duplicate")
-    mode: Literal["stale", "repeat"] = "stale"
-
-
-class Jitter(Window):
-    """Gaussian timestamp noise, clipped to 45 % of the frame interval so that times
-    stay strictly increasing (the tracker divides by their differences)."""
-
-    std_s: float = Field(gt=0.0, description="standard deviation, s")
-
-
-class Exposure(Window):
-    """Brightness steps: x1 for ``period_s``, x``gain`` for ``period_s``, and so on."""
-
-    gain: float = Field(gt=0.0, le=100.0, description="brightness factor of the stepped frames")
-    period_s: float = Field(1.0, gt=0.0)
-
-
-class Blur(Window):
-    sigma_px: float = Field(gt=0.0, le=50.0, description="Gaussian blur, pixels")
-
-
-class Noise(Window):
-    std: float = Field(gt=0.0, le=255.0, description="Gaussian image noise, grey levels")
-
-
-class Occlusion(Window):
-    """A patch of constant grey over the image, normalised coordinates (0..1)."""
-
-    x0: float = Field(0.4, ge=0.0, le=1.0)
-    y0: float = Field(0.3, ge=0.0, le=1.0)
-    x1: float = Field(0.6, ge=0.0, le=1.0)
-    y1: float = Field(0.7, ge=0.0, le=1.0)
-    value: int = Field(0, ge=0, le=255)
-
-    @model_validator(mode="after")
-    def _area(self) -> Occlusion:
-        if not (self.x0 < self.x1 and self.y0 < self.y1):
-            raise ValueError(
-                f"patch needs x0 < x1 and y0 < y1 (got x {self.x0}..{self.x1},"
-                f" y {self.y0}..{self.y1})"
-            )
-        return self
-
-
-class Blank(Window):
-    p: float = Field(1.0, ge=0.0, le=1.0, description="probability that a frame is blank")
-    value: int = Field(0, ge=0, le=255, description="grey level; 0 is a black frame")
-
-
-class Stall(Strict):
-    """No frames at all for ``duration_s`` from ``start_s`` (a dead camera driver)."""
-
-    start_s: float = Field(1.0, ge=0.0)
-    duration_s: float = Field(gt=0.0)
-
-
-class FlowCorruption(Window):
-    """A fraction of the tracked points come back from the flow stage as NaN or inf
-    while marked valid: a flow stage's bug the core must survive."""
-
-    p: float = Field(gt=0.0, le=1.0, description="fraction of the points corrupted")
-    value: Literal["nan", "inf", "both"] = "both"
-
-
-class FaultsConfig(Strict):
-    """Faults injected between the platform and the pipeline (default: none).
-
-    Seeded from the pipeline's ``seed``; each fault draws from its own stream, so
-    adding one fault does not change where another strikes. While frames are
-    swallowed (stall, drops) the pipeline sends no command, so the injector sends a
-    zero command (law ``watchdog``) once no frame has been passed on for
-    ``watchdog_s`` of platform time, at every swallowed frame until frames return.
-    """
-
-    drop: FrameDrop | None = None
-    duplicate: Duplicate | None = None
-    jitter: Jitter | None = None
-    exposure: Exposure | None = None
-    blur: Blur | None = None
-    noise: Noise | None = None
-    occlusion: Occlusion | None = None
-    blank: Blank | None = None
-    stall: Stall | None = None
-    flow: FlowCorruption | None = None
-    watchdog_s: float = Field(0.5, gt=0.0, description="no frame passed on for this long: stop")
-
-    @property
-    def active(self) -> bool:
-        return any(getattr(self, name) is not None for name in FAULT_NAMES)
-
-
-#: the faults, in the order they are applied to a frame
-FAULT_NAMES = (
-    "stall",
-    "drop",
-    "duplicate",
-    "jitter",
-    "exposure",
-    "blur",
-    "noise",
-    "occlusion",
-    "blank",
-    "flow",
-)
 
 
 class Intrinsics(Strict):
@@ -380,3 +364,36 @@ class PipelineConfig(Strict):
         tau: StageConfig
         rois: RoiStageConfig
         controllers: Mapping[str, StageConfig]
+
+
+__all__ = [
+    "FAULT_NAMES",
+    "MAX_FEATURES",
+    "Blank",
+    "Blind",
+    "Blur",
+    "Budget",
+    "Classify",
+    "Commit",
+    "Duplicate",
+    "Exposure",
+    "FaultsConfig",
+    "FlowCorruption",
+    "FrameDrop",
+    "Intrinsics",
+    "Jitter",
+    "Noise",
+    "Occlusion",
+    "PipelineConfig",
+    "Redetect",
+    "RoiStageConfig",
+    "RoiStatistics",
+    "Rule",
+    "RunConfig",
+    "SenseAct",
+    "StageConfig",
+    "Stall",
+    "Strict",
+    "SupervisorConfig",
+    "Window",
+]

@@ -20,12 +20,25 @@ Whatever a law returns, the command leaving here is finite and within the law's 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 
-from tauframe.config.settings import Classify, SupervisorConfig
+from tauframe.config.settings import SupervisorConfig
+from tauframe.core.classify import (
+    History,
+    average_readings,
+    classify,
+    free_distance,
+    open_side,
+    rose,
+    uniform,
+    usable,
+)
+from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery
 from tauframe.core.stages import Controller
-from tauframe.core.types import Command, ControlState, Readings, RoiReading
+from tauframe.core.types import Command, ControlState, Motion, Readings
+
+__all__ = ["ENVIRONMENTS", "Decision", "Supervisor", "average_readings", "classify", "usable"]
 
 ENVIRONMENTS = ("corridor", "wall_left", "wall_right", "turn", "blind")
 
@@ -34,71 +47,6 @@ ENVIRONMENTS = ("corridor", "wall_left", "wall_right", "turn", "blind")
 class Decision:
     command: Command
     env: str
-
-
-def usable(readings: Readings, name: str | None) -> float | None:
-    """A ROI's tau if it is a positive finite number; anything else is no reading."""
-    if name is None:
-        return None
-    r = readings.get(name)
-    if r is None or r.value is None or not math.isfinite(r.value) or r.value <= 0.0:
-        return None
-    return float(r.value)
-
-
-def classify(
-    readings: Readings,
-    cfg: Classify,
-    previous: Readings | None = None,
-    was: str | None = None,
-) -> str:
-    """The environment class of one set of readings (docs/control.md).
-
-    ``previous`` (the readings of the last decision) feeds the jump cue, ``was`` (the
-    last decision's class) the hysteresis that keeps a turn going once the robot has
-    slowed down for it: tau grows as speed drops, so the entry threshold alone would
-    end the turn as soon as the turning law's lower speed took effect.
-    """
-    left = [usable(readings, n) for n in cfg.left or []]
-    right = [usable(readings, n) for n in cfg.right or []]
-    has_left = any(v is not None for v in left)
-    has_right = any(v is not None for v in right)
-    centre = usable(readings, cfg.centre)
-    total = sum(max(r.count, 0) for r in readings.values())
-    if total < cfg.min_features:
-        return "blind"
-    limit = cfg.exit_tau_s if was == "turn" else cfg.turn_tau_s
-    if centre is not None and centre < limit:
-        return "turn"
-    if not has_left and not has_right:
-        return "blind"
-    if cfg.imbalance is not None:
-        for lv, rv in zip(left, right, strict=False):  # extra ROIs on one side: unpaired
-            if lv is not None and rv is not None and abs(lv - rv) / (lv + rv) >= cfg.imbalance:
-                return "turn"
-    if cfg.jump is not None and previous is not None:
-        for name in (cfg.left or []) + (cfg.right or []):
-            now, before = usable(readings, name), usable(previous, name)
-            if now is not None and before is not None and abs(now / before - 1.0) >= cfg.jump:
-                return "turn"
-    if has_left and has_right:
-        return "corridor"
-    return "wall_left" if has_left else "wall_right"
-
-
-def average_readings(window: Sequence[Readings]) -> dict[str, RoiReading]:
-    """Per ROI: mean of the usable values over the window (None if there were none),
-    and the mean feature count."""
-    names: dict[str, None] = {}
-    for readings in window:
-        names.update(dict.fromkeys(readings))
-    out: dict[str, RoiReading] = {}
-    for name in names:
-        values = [v for r in window if (v := usable(r, name)) is not None]
-        counts = [r[name].count for r in window if name in r]
-        value = sum(values) / len(values) if values else None
-        out[name] = RoiReading(name, value, round(sum(counts) / max(len(counts), 1)))
-    return out
 
 
 class Supervisor:
@@ -112,6 +60,7 @@ class Supervisor:
         self.controllers = dict(controllers)
         self._rules: dict[str, str] = {r.when: r.use for r in config.rules}
         self._t0: float | None = None
+        self._shift = 0.0  # time added to sense/act by act phases held past act_s
         self._law: str | None = None  # the law in force; None: undecided or blind
         self._blind = False
         self._selected_at = -math.inf
@@ -119,13 +68,38 @@ class Supervisor:
         self._window_cycle = -1
         self._decided_cycle = -1
         self._held: Decision | None = None
+        self._act: tuple[float, float | None, float] | None = None  # t, heading, target
         self._last_readings: Readings | None = None
         self._last_env: str | None = None
+        self._last_t = 0.0
+        self._last_v = 0.0  # the speed the last decision's window was sensed at
+        self._v = 0.0  # the speed of the last command sent
+        self._u = 0.0  # and its turn rate
+        self._t_prev: float | None = None
+        self._travel = 0.0  # metres commanded since the last readings that were not blind
+        self._v_cap = math.inf  # headway_s: the speed limit of the last decision
+        self.heading = HeadingTracker()
+        self.manoeuvre: Manoeuvre | None = None
+        self.recovery: Recovery | None = None
+        self._seen: Readings | None = None  # the last readings that were not blind
+        self._free_m = math.inf  # how far ahead they showed free space
+        self._probe_since: float | None = None
+        self._turned_to: float | None = None  # the direction of the last manoeuvre
+        self._opened: dict[str, float] = {}  # side -> when its wall was last seen to end
+        self._ended: tuple[float, float] | None = None  # when the last manoeuvre ended, its way
 
     # -- classification and selection ------------------------------------------------
-    def classify(self, readings: Readings) -> str:
+    def history(self, t: float) -> History | None:
+        """The last decision's readings, as the cues that compare decisions need them."""
+        if self._last_readings is None:
+            return None
+        scale = self._last_v / self._v if self._v > 0.0 and self._last_v > 0.0 else 1.0
+        return History(self._last_readings, t - self._last_t, scale)
+
+    def classify(self, readings: Readings, t: float | None = None) -> str:
         """The class of ``readings`` given the last decision (no state is changed)."""
-        return classify(readings, self.config.classify, self._last_readings, self._last_env)
+        hist = self.history(t if t is not None else self._last_t + 0.65)
+        return classify(readings, self.config.classify, was=self._last_env, history=hist)
 
     def wanted(self, env: str) -> str | None:
         """The controller the rules name for ``env``; None means the blind fallback.
@@ -150,6 +124,54 @@ class Supervisor:
             self._law, self._selected_at = wanted, t
         return self._law
 
+    def commit(self, t: float, env: str, readings: Readings, hist: History | None) -> str:
+        """The class after the committed manoeuvre: "turn" while one is held. A new one
+        starts on "turn", with its direction chosen here, once (the last manoeuvre's if
+        it ended within ``continue_s``; a side whose wall was seen to end within
+        ``memory_s``; both: ``prefer``; else ``open_side``); it ends
+        when it has
+        turned enough (measured, or ``min_dwell_s`` without a yaw measurement) and the
+        readings no longer say "turn", or unconditionally at its maxima."""
+        c = self.config.commit
+        if not c.enabled:
+            return env
+        m, h = self.manoeuvre, self.heading.value
+        if m is None:
+            if c.open_rise is not None and not self._at_rest():
+                # a rise to a uniform view is the outer ROI finding the wall ahead, unless
+                # the other side has just opened too (a T: both see its far wall then)
+                flat_view = uniform(readings, self.config.classify)
+                for side in rose(readings, self.config.classify, hist, c.open_rise):
+                    other = self._opened.get("right" if side == "left" else "left")
+                    if not flat_view or (other is not None and t - other <= c.tie_s):
+                        self._opened[side] = t
+            if env == "turn":
+                recent = {k: w for k, w in self._opened.items() if t - w <= c.memory_s}
+                if self._ended is not None and t - self._ended[0] <= c.continue_s:
+                    d = self._ended[1]  # the last turn, stopped short: carry on the same way
+                elif len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
+                    d = 1.0 if c.prefer == "left" else -1.0  # both ended: a T, the setting's
+                elif recent:  # one wall ended (the latest): an L's open side
+                    d = 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
+                else:
+                    d = open_side(readings, self.config.classify, hist, c.prefer)
+                self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
+            return env
+        turned = m.turned(h)
+        if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
+            self.manoeuvre = None
+            return env
+        enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
+        if enough and env != "turn":
+            # done; blind here hands over to the blind fallback, which rotates on
+            # the same way (``_turned_to``) rather than choosing again
+            self.manoeuvre, self._turned_to = None, m.direction
+            self._ended = (t, m.direction)
+            return env
+        if env == "blind":  # the fallback turns in place; the manoeuvre waits for features
+            return env
+        return "turn"
+
     # -- stepping --------------------------------------------------------------------
     def phase(self, t: float) -> tuple[str, int, float]:
         """(phase, cycle number, fraction of the phase elapsed) at time t."""
@@ -159,50 +181,181 @@ class Supervisor:
         if not sa.enabled:
             return "continuous", 0, 0.0
         period = sa.sense_s + sa.act_s
-        elapsed = max(t - self._t0, 0.0)
+        elapsed = max(t - self._t0 - self._shift, 0.0)
         cycle = int(elapsed // period)
         into = elapsed - cycle * period
         if into < sa.sense_s:
             return "sense", cycle, into / sa.sense_s
-        return "act", cycle, (into - sa.sense_s) / sa.act_s
+        return "act", cycle, min((into - sa.sense_s) / sa.act_s, 1.0)
 
-    def step(self, t: float, readings: Readings) -> Decision:
+    def step(self, t: float, readings: Readings, motion: Motion | None = None) -> Decision:
+        """One frame: ``motion`` (the platform's measured yaw rate or heading, if any)
+        drives the lag-aware act phases and the exits of committed manoeuvres."""
+        self.heading.update(t, motion)
+        if self._t_prev is not None and t > self._t_prev:
+            self._travel += max(self._v, 0.0) * (t - self._t_prev)  # commanded, since seen
+        self._t_prev = t
+        decision = self._step(t, readings)
+        self._v, self._u = decision.command.v, decision.command.u
+        return decision
+
+    def _step(self, t: float, readings: Readings) -> Decision:
         phase, cycle, frac = self.phase(t)
         if phase == "continuous":
             return self.decide(t, readings, phase)
+        if phase == "sense" and self._act_continues(t, cycle):
+            assert self._held is not None
+            return self._held
         if phase == "sense":
             if cycle != self._window_cycle:  # a new window; an unused old one is stale
                 self._window, self._window_cycle = [], cycle
             if frac >= self.config.sense_act.discard:
                 self._window.append(readings)
-            env = self.classify(readings)
+            env = "blind" if self._at_rest() else self.classify(readings, t)
             # blindness is a safety case: the fallback applies on the frame it is seen,
             # not at the next decision (the next act phase)
             if env == "blind" and "blind" not in self._rules:
-                return Decision(self._blind_command(phase), env)
+                return Decision(self._blind_command(t, phase, readings), env)
             law = self._law if self._law is not None or self._blind else self.wanted(env)
             if law is None:
-                return Decision(self._blind_command(phase), env)
+                return Decision(self._blind_command(t, phase, readings), env)
             dry = self._run(law, readings, t, phase)
-            return Decision(Command(dry.v, 0.0, dry.law, phase), env)
+            v = min(dry.v, self._v_cap)
+            if self.manoeuvre is not None and self._held is not None and self._held.command.v == 0:
+                v = min(v, self.config.blind.speed)  # turning in place: sense slowly
+            return Decision(Command(v, 0.0, dry.law, phase), env)
         if self._held is None or cycle != self._decided_cycle:
             window = self._window if self._window_cycle == cycle and self._window else [readings]
             self._held = self.decide(t, average_readings(window), phase)
             self._decided_cycle, self._window = cycle, []
+            target = self._held.command.u * self.config.sense_act.act_s
+            self._act = (t, self.heading.value, target)
         return self._held
 
-    def decide(self, t: float, readings: Readings, phase: str) -> Decision:
-        """Classify, select and run the law: one decision."""
-        env = self.classify(readings)
-        law = self.select(env, t)
-        self._last_readings, self._last_env = readings, env
-        if law is None:
-            return Decision(self._blind_command(phase), env)
-        return Decision(self._run(law, readings, t, phase), env)
+    def _act_continues(self, t: float, cycle: int) -> bool:
+        """Whether the act phase that just ran out of act_s is held on: with
+        ``act_until: heading``, during a committed manoeuvre or a blind rotation, it
+        lasts until the measured heading change reaches ``heading_tolerance`` of
+        u x act_s, or ``max_act_s`` — a body that is slow to respond turns by what was
+        asked, not by what act_s allowed it. Balancing corrections keep act_s: held
+        for up to max_act_s at full speed they only delay the next decision."""
+        sa = self.config.sense_act
+        if sa.act_until != "heading" or self._act is None or cycle != self._decided_cycle + 1:
+            return False
+        turning = self.manoeuvre is not None or (
+            self._held is not None and self._held.command.law == "blind"
+        )
+        if not turning:  # a balancing correction: a long act phase would only delay sensing
+            return False
+        t_start, h_start, target = self._act
+        h = self.heading.value
+        if h is None or h_start is None or t - t_start >= sa.max_act_s:
+            self._act = None
+            return False
+        if abs(h - h_start) >= sa.heading_tolerance * abs(target):
+            self._act = None
+            return False
+        assert self._t0 is not None
+        period = sa.sense_s + sa.act_s
+        into = (t - self._t0 - self._shift) - cycle * period
+        self._shift += max(into, 0.0) + 1e-9  # this frame is still the act phase's
+        return True
 
-    def _blind_command(self, phase: str) -> Command:
+    def decide(self, t: float, readings: Readings, phase: str) -> Decision:
+        """Classify, commit, select and run the law: one decision."""
+        hist = self.history(t)
+        raw = classify(readings, self.config.classify, was=self._last_env, history=hist)
+        if self._at_rest():
+            raw = "blind"
+        env = self.commit(t, raw, readings, hist)
+        law = self.select(env, t)
+        self._last_readings, self._last_env, self._last_t = readings, env, t
+        self._last_v = self._v
+        if raw != "blind":
+            self._seen, self.recovery, self._travel = readings, None, 0.0
+            self._probe_since = None
+            if self.manoeuvre is not None or env != "turn":
+                self._turned_to = None
+            free = free_distance(readings, self.config.classify, self._v)
+            self._free_m = 0.0 if env == "turn" else free
+        if law is None:
+            return Decision(self._blind_command(t, phase, readings), env)
+        cmd = self._run(law, readings, t, phase)
+        if self.manoeuvre is not None and env == "turn":
+            cmd = self._committed(cmd, readings)
+        return Decision(self._governed(cmd, readings), env)
+
+    def _governed(self, cmd: Command, readings: Readings) -> Command:
+        """``headway_s``: no faster than reaches the nearest point seen in that time
+        (tau x the speed it was sensed at is its distance along the heading), so a
+        window sensed slowly cannot send the robot at full speed into what it saw."""
+        h = self.config.headway_s
+        if h is None:
+            return cmd
+        taus = [v for n in readings if (v := usable(readings, n)) is not None]
+        self._v_cap = min(taus) * self._last_v / h if taus and self._last_v > 0 else math.inf
+        return Command(min(cmd.v, self._v_cap), cmd.u, cmd.law, cmd.phase)
+
+    def _at_rest(self) -> bool:
+        """Whether the readings were sensed turning in place: tau needs translation,
+        so what they say is noise (derotation leaves next to no flow); only their
+        feature counts mean something. A plain stop is not this: a platform that moves
+        on its own (a replay) still gives valid taus then."""
+        return self._last_readings is not None and self._v <= 1e-3 and self._u != 0.0
+
+    def _committed(self, cmd: Command, readings: Readings) -> Command:
+        """The law's command bent to the manoeuvre: its direction, at least ``min_u``,
+        in place when an inner ROI is within ``stop_tau_s``."""
+        assert self.manoeuvre is not None
+        if cmd.law not in self.controllers:  # "nonfinite": already a stop
+            return cmd
+        c, cl = self.config.commit, self.config.classify
+        d = self.manoeuvre.direction
+        u = d * max(cmd.u * d, c.min_u)
+        limit = getattr(getattr(self.controllers[cmd.law], "config", None), "max_u", None)
+        if isinstance(limit, int | float) and limit >= 0:
+            u = max(-float(limit), min(float(limit), u))
+        v = cmd.v
+        inner = [cl.centre, *(cl.left or [])[:1], *(cl.right or [])[:1]]
+        near = [x for n in inner if (x := usable(readings, n)) is not None]
+        if c.stop_tau_s is not None and near and min(near) < c.stop_tau_s:
+            v = 0.0
+        return Command(v, u, cmd.law, cmd.phase)
+
+    def _blind_command(self, t: float, phase: str, readings: Readings) -> Command:
+        """The fallback (docs/control.md, "Blind"): never forward into what was last
+        seen. It creeps only as far as the last readings showed free space, less
+        ``clearance_m`` and less what it has driven since; then ``slow`` stops and
+        ``recover`` rotates in place towards the open side until features are back."""
         b = self.config.blind
-        return Command(b.speed if b.action == "slow" else 0.0, 0.0, "blind", phase)
+        if b.action == "stop":
+            return Command(0.0, 0.0, "blind", phase)
+        if self.manoeuvre is None and self._travel < self._free_m - b.clearance_m:
+            return Command(b.speed, 0.0, "blind", phase)
+        if b.action == "slow":
+            return Command(0.0, 0.0, "blind", phase)
+        if self.manoeuvre is not None:  # a committed turn lost its features: turn in place
+            return Command(0.0, self.manoeuvre.direction * b.rotate_u, "blind", phase)
+        h = self.heading.value
+        if self.recovery is None:
+            seen = self._seen if self._seen is not None else readings
+            d = self._turned_to or open_side(
+                seen, self.config.classify, None, self.config.commit.prefer
+            )
+            self.recovery = Recovery(t, h, d)
+        r = self.recovery
+        turned = r.rotated(t, h, b.rotate_u)
+        features = sum(max(x.count, 0) for x in readings.values())
+        if turned >= b.rotate_rad and features >= max(self.config.classify.min_features, 10):
+            # a new view: creep to measure it, no farther than clearance_m unseen
+            if self._probe_since is None:
+                self._probe_since = t
+            if (t - self._probe_since) * b.speed < b.clearance_m:
+                return Command(b.speed, 0.0, "blind", phase)
+            self.recovery, self._probe_since = Recovery(t, h, r.direction), None
+        if turned >= 2.0 * math.pi:
+            return Command(0.0, 0.0, "blind", phase)  # nothing anywhere: give up, stopped
+        return Command(0.0, r.direction * b.rotate_u, "blind", phase)
 
     def _run(self, law: str, readings: Readings, t: float, phase: str) -> Command:
         ctrl = self.controllers[law]
