@@ -29,6 +29,7 @@ from tauframe.errors import ConfigError, UserError
 
 from . import camera as cam
 from .episode import Episode
+from .materials import check_images, image_digests
 from .meshes import cache_key, cache_root, use_folder
 from .renderer import Connection, connect
 from .robot import RobotConfig, SkidSteer, Unicycle
@@ -114,6 +115,7 @@ class PybulletPlatform:
         self.start = start_pose(c, self.world)
         check_fit(c, self.world, self.start)
         check_textures(self.world, c.texture, c.world)  # a 1e12 m wall: refused, not built
+        check_images(c.texture)
         self.total_frames: int | None = math.ceil(c.max_time_s * c.camera.fps) + 1
         self.episode = Episode(self.world, c.robot.radius_m)
         self._conn: Connection | None = None
@@ -133,6 +135,7 @@ class PybulletPlatform:
         world = build_world(config.world)
         check_fit(config, world, start_pose(config, world))
         check_textures(world, config.texture, config.world)
+        check_images(config.texture)
 
     # -- lifecycle -----------------------------------------------------------------
     def __enter__(self) -> PybulletPlatform:
@@ -155,6 +158,7 @@ class PybulletPlatform:
         self._renderer, self._renderer_note = self._conn.renderer, self._conn.note
         texturing = c.egl_texturing if self._conn.renderer == "egl" else "uv"
         key = {"world": self.world, "texture": c.texture.model_dump(), "seed": c.seed}
+        key["images"] = image_digests(c.texture)  # a user's image edited in place
         root = cache_root(c.cache_dir) / "pybullet"
         try:
             folder = use_folder(root, cache_key({"v": 1, **key}))

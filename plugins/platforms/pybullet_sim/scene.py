@@ -26,6 +26,7 @@ import numpy as np
 
 from tauframe.core.types import FloatArray, Image
 
+from .materials import floor_tiles
 from .meshes import slab_ok, write_slab
 from .renderer import quiet_fds
 from .textures import TextureConfig, texture_size, texture_width, wall_texture
@@ -120,14 +121,19 @@ class Scene:
     ) -> None:
         self.p = client
         self.world = world
-        projective = texturing == "projective" and not needs_tiles(world, texture)
+        # a tiled floor has texture coordinates of its own: the UV mode draws it
+        projective = (
+            texturing == "projective"
+            and not needs_tiles(world, texture)
+            and texture.floor == "plain"
+        )
         self.projector = choose_projector(world) if projective else None
         self.texturing: Texturing = "projective" if self.projector is not None else "uv"
         self.folder = folder
         self.wall_bodies: list[int] = []
         for i, wall in enumerate(world.walls):
             self.wall_bodies.append(self._add_wall(i, wall, texture, seed))
-        self.floor = self._add_floor(texture)
+        self.floor = self._add_floor(texture, seed)
         self._renders = 0
 
     def _add_wall(self, i: int, wall: Wall, cfg: TextureConfig, seed: int) -> int:
@@ -156,14 +162,17 @@ class Scene:
         orn = p.getQuaternionFromEuler([0, 0, wall.yaw])
         return int(p.createMultiBody(0, col, vis, [cx, cy, 0.0], orn))
 
-    def _add_floor(self, cfg: TextureConfig) -> int:
+    def _add_floor(self, cfg: TextureConfig, seed: int) -> int:
         p = self.p
         pts = [pt for w in self.world.walls for pt in (w.a, w.b)] or [(0.0, 0.0)]
         pts += [self.world.start[:2], *self.world.goal]
         xy = np.array(pts)
         lo, hi = xy.min(axis=0) - 10.0, xy.max(axis=0) + 10.0
         size = (float(hi[0] - lo[0]), float(hi[1] - lo[1]), 0.02)
-        tex = np.full((4, 4), cfg.floor_grey, np.uint8)
+        if cfg.floor == "tiles":
+            tex = floor_tiles((size[0], size[1]), cfg.tile_m, seed)
+        else:
+            tex = np.full((4, 4), cfg.floor_grey, np.uint8)
         obj = write_slab(self.folder, "floor", size, tex)
         vis = p.createVisualShape(p.GEOM_MESH, fileName=str(obj), specularColor=[0, 0, 0])
         # one body: the slab's top face and the collision plane both at z = 0. (A

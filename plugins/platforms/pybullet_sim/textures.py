@@ -1,4 +1,5 @@
-"""Wall textures generated from a seed: Bernoulli shapes, posters, or nothing.
+"""Wall textures generated from a seed: Bernoulli shapes, posters, realistic
+materials (:mod:`.materials`), the user's images, or nothing.
 
 Why generated and not shipped: the feature density of the environment is the
 experiment's independent variable ("artificial environments with a precise feature
@@ -24,11 +25,26 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from tauframe.core.types import Image
 
+from . import materials
+
+Material = Literal["brick", "concrete", "wood", "doors", "posters", "photos"]
+ALL_MATERIALS: tuple[Material, ...] = ("brick", "concrete", "wood", "doors", "posters", "photos")
+
+
+class LightingConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    enabled: bool | None = Field(None, description="None: on for kind realistic only")
+    gain: tuple[float, float] = Field((0.75, 1.1), description="per-wall brightness range")
+    gradient: float = Field(0.3, ge=0.0, le=1.0, description="max brightness slope end to end")
+    lamp_m: float = Field(4.0, ge=0.0, description="ceiling lamp spacing (0: none)")
+    lamp_gain: float = Field(0.25, ge=0.0, le=1.0, description="extra light under a lamp")
+
 
 class TextureConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    kind: Literal["bernoulli", "posters", "featureless"] = "bernoulli"
+    kind: Literal["bernoulli", "posters", "realistic", "images", "featureless"] = "bernoulli"
     p: float = Field(0.08, ge=0.0, le=1.0, description="bernoulli: probability of a shape per cell")
     cell_m: float = Field(0.1, gt=0.0, description="bernoulli: grid pitch and shape size, m")
     posters_per_m2: float = Field(0.6, ge=0.0, description="posters: mean count per m^2 of wall")
@@ -40,6 +56,26 @@ class TextureConfig(BaseModel):
     blank_walls: list[int] = Field(
         default_factory=list, description="wall indices (as in summary walls) left featureless"
     )
+    materials: list[Material] = Field(
+        default_factory=lambda: list(ALL_MATERIALS),
+        min_length=1,
+        description="realistic: the materials mixed along each wall",
+    )
+    segment_m: tuple[float, float] = Field(
+        (2.0, 6.0), description="realistic: length range of one material's segment, m"
+    )
+    skirting_m: float = Field(0.12, ge=0.0, description="realistic: skirting board height")
+    floor: Literal["plain", "tiles"] = Field("plain", description="tiles: a tiled floor (UV)")
+    tile_m: float = Field(0.5, gt=0.0, description="floor tiles' side, m")
+    paths: list[str] = Field(default_factory=list, description="images: image files")
+    image_m: float | None = Field(
+        None, gt=0.0, description="images: width of one image on the wall (None: wall height)"
+    )
+    lighting: LightingConfig = Field(default_factory=LightingConfig)
+
+    def lit(self) -> bool:
+        on = self.lighting.enabled
+        return self.kind == "realistic" if on is None else on
 
 
 def shape_density(cfg: TextureConfig) -> float:
@@ -62,6 +98,12 @@ def wall_texture(cfg: TextureConfig, length_m: float, height_m: float, seed: int
         _bernoulli(img, cfg, rng, lo, hi)
     elif cfg.kind == "posters":
         _posters(img, cfg, rng, lo, hi, length_m * height_m)
+    elif cfg.kind == "realistic":
+        img = materials.realistic(cfg, length_m, height_m, seed)
+    elif cfg.kind == "images":
+        img = materials.images(cfg, length_m, height_m, seed)
+    if cfg.lit() and cfg.kind != "featureless":
+        img = materials.light(img, cfg, length_m, seed)
     return img
 
 
