@@ -79,6 +79,15 @@ def check_fit(c: PybulletConfig, world: World, start: tuple[float, float, float]
                 f" ({2 * radius:g} m across: platform.robot.radius_m = {radius:g})"
             ]
         )
+    clutter = c.world.clutter
+    if (clutter.boxes or clutter.pillars) and clutter.min_gap_m < 2 * radius:
+        raise ConfigError(
+            [
+                f"platform.world.clutter.min_gap_m: {clutter.min_gap_m:g} m would let clutter"
+                f" close the way to less than the robot ({2 * radius:g} m across:"
+                f" platform.robot.radius_m = {radius:g})"
+            ]
+        )
     clearance = world.wall_distance(start[0], start[1])
     if clearance < radius:
         where = f"{c.world.file}: start" if c.world.file else "platform.robot.start_offset_m"
@@ -110,7 +119,7 @@ class PybulletPlatform:
 
     def __init__(self, config: PybulletConfig) -> None:
         self.config = c = config
-        self.world: World = build_world(c.world)
+        self.world: World = build_world(c.world, c.seed)
         self.camera = cam.intrinsics(c.camera)
         self.start = start_pose(c, self.world)
         check_fit(c, self.world, self.start)
@@ -132,7 +141,7 @@ class PybulletPlatform:
     def check(cls, config: PybulletConfig) -> None:
         """What ``tauframe validate`` checks without connecting to pybullet: the world
         (a world file is read) and that the robot fits in it at its start pose."""
-        world = build_world(config.world)
+        world = build_world(config.world, config.seed)
         check_fit(config, world, start_pose(config, world))
         check_textures(world, config.texture, config.world)
         check_images(config.texture)

@@ -138,6 +138,10 @@ class Scene:
 
     def _add_wall(self, i: int, wall: Wall, cfg: TextureConfig, seed: int) -> int:
         p = self.p
+        if wall.part != "wall" and cfg.kind == "realistic":  # clutter: one material each
+            material = "wood" if wall.part == "box" else "concrete"
+            update = {"materials": [material], "skirting_m": 0.0, "segment_m": (1e3, 1e3)}
+            cfg = cfg.model_copy(update=update)
         if max(texture_size(cfg, wall.length, wall.height)) > MAX_TEXTURE_PX:  # 400 m walls
             wcfg = cfg.model_copy(update={"kind": "featureless"}) if i in cfg.blank_walls else cfg
             return add_tiled_wall(p, self.folder, i, wall, wcfg, wall_seed(seed, i))

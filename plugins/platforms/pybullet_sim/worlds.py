@@ -31,6 +31,23 @@ DEFAULT_SEGMENTS = {"L": [10.0, 8.0], "S": [8.0, 7.0, 8.0]}
 DEFAULT_SEGMENTS.update({"U": [8.0, 7.0, 8.0], "Z": [8.0, 7.0, 8.0], "T": [10.0, 8.0]})
 
 
+class ClutterConfig(BaseModel):
+    """Boxes and pillars against the walls' seen faces (generated worlds): seeded by
+    the platform seed; each kept ``min_gap_m`` from every other wall and item, so the
+    corridor narrows but never closes below that."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    boxes: int = Field(0, ge=0, le=500, description="boxes along the walls")
+    pillars: int = Field(0, ge=0, le=500, description="square pillars, floor to wall top")
+    box_length_m: tuple[float, float] = Field((0.4, 1.2), description="along the wall")
+    box_depth_m: tuple[float, float] = Field((0.3, 0.6), description="into the corridor")
+    box_height_m: tuple[float, float] = Field((0.4, 1.2))
+    pillar_m: tuple[float, float] = Field((0.25, 0.45), description="pillar side range")
+    min_gap_m: float = Field(1.2, gt=0.0, description="free width kept past every item")
+    clear_start_m: float = Field(1.5, ge=0.0, description="no item this close to the start")
+
+
 class WorldConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -53,6 +70,7 @@ class WorldConfig(BaseModel):
     wall_distance_m: float = Field(1.5, gt=0.0, description="single wall: start distance")
     box_m: tuple[float, float] = Field((1.0, 1.0), description="open_box: box size x, y")
     box_at: tuple[float, float] = Field((6.0, 0.5), description="open_box: box centre x, y")
+    clutter: ClutterConfig = Field(default_factory=ClutterConfig)
 
 
 @dataclass(frozen=True)
@@ -65,6 +83,7 @@ class Wall:
     thickness: float
     height: float
     face: int = 0
+    part: Literal["wall", "box", "pillar"] = "wall"
 
     @property
     def length(self) -> float:
@@ -151,7 +170,24 @@ class World:
 # --- construction ----------------------------------------------------------------
 
 
-def build_world(cfg: WorldConfig) -> World:
+def build_world(cfg: WorldConfig, seed: int = 0) -> World:
+    """The world of ``cfg``; ``seed`` places its clutter."""
+    c = cfg.clutter
+    if c.boxes or c.pillars:
+        if cfg.file is not None:
+            from tauframe.errors import ConfigError
+
+            raise ConfigError(
+                [
+                    "platform.world.clutter: a world file lists its own walls; clutter is for"
+                    " generated worlds (add the boxes to the file's walls)"
+                ]
+            )
+        return add_clutter(_build(cfg), c, seed)
+    return _build(cfg)
+
+
+def _build(cfg: WorldConfig) -> World:
     if cfg.file is not None:
         return load_world_file(Path(cfg.file).expanduser(), cfg)
     if cfg.kind == "single_wall":
@@ -178,6 +214,74 @@ def build_world(cfg: WorldConfig) -> World:
     signs["Z"] = [-first, first]
     turns = [s * math.radians(cfg.turn_deg) for s in signs[cfg.kind]]
     return corridor(cfg, segments, turns)
+
+
+def add_clutter(world: World, c: ClutterConfig, seed: int, tries: int = 60) -> World:
+    """``world`` with boxes and pillars appended to its walls (``part`` says which):
+    each against a seen wall face, at least ``min_gap_m`` from every other wall and
+    item and ``clear_start_m`` from the start. An item with no such place after
+    ``tries`` draws is left out (a short or narrow world holds fewer)."""
+    rng = np.random.default_rng([seed, 31])
+    hosts = [w for w in world.walls if w.face != 0]
+    if not hosts:
+        return world
+    lengths = np.array([w.length for w in hosts])
+    walls = list(world.walls)
+    start = np.array(world.start[:2])
+    kinds = ["box"] * c.boxes + ["pillar"] * c.pillars
+    for part in rng.permutation(kinds):
+        for _ in range(tries):
+            host = hosts[int(rng.choice(len(hosts), p=lengths / lengths.sum()))]
+            if part == "box":
+                size = _draw(rng, c.box_length_m)
+                depth = _draw(rng, c.box_depth_m)
+                height = min(host.height, _draw(rng, c.box_height_m))
+            else:
+                size = depth = _draw(rng, c.pillar_m)
+                height = host.height
+            if host.length < size + 0.2:
+                continue
+            s0 = float(rng.uniform(0.1, host.length - size - 0.1))
+            item = _against(host, s0, size, depth, height, part)  # type: ignore[arg-type]
+            if _fits(item, host, walls, start, c):
+                walls.append(item)
+                break
+    return World(world.kind, tuple(walls), world.start, world.goal, world.centreline, world.width)
+
+
+def _draw(rng: np.random.Generator, span: tuple[float, float]) -> float:
+    lo, hi = min(span), max(span)
+    return float(rng.uniform(lo, hi))
+
+
+def _against(
+    host: Wall, s0: float, size: float, depth: float, height: float, part: Literal["box", "pillar"]
+) -> Wall:
+    """An item ``size`` long from ``s0`` along ``host``, ``depth`` deep on its seen face."""
+    a, b = np.array(host.a), np.array(host.b)
+    d = _unit(b - a)
+    n = np.array([-d[1], d[0]]) * host.face
+    off = n * (host.thickness / 2 + depth / 2)
+    p0, p1 = a + d * s0 + off, a + d * (s0 + size) + off
+    return Wall(_pt(p0), _pt(p1), depth, height, host.face, part)
+
+
+def _fits(item: Wall, host: Wall, walls: list[Wall], start: FloatArray, c: ClutterConfig) -> bool:
+    others = [w for w in walls if w is not host]
+    sl = slabs([(item.a, item.b, item.thickness)])
+    if float(sl.point_distance(start)[0]) < c.clear_start_m:
+        return False
+    if not others:
+        return True
+    other = slabs([(w.a, w.b, w.thickness) for w in others])
+    a, b = np.array(item.a), np.array(item.b)
+    d = _unit(b - a)
+    n = np.array([-d[1], d[0]]) * item.thickness / 2
+    corners = [a + n, b + n, b - n, a - n]
+    gap = min(
+        float(other.segment_distance(corners[i], corners[(i + 1) % 4]).min()) for i in range(4)
+    )
+    return gap >= c.min_gap_m
 
 
 def centre_polyline(segments: list[float], turns: list[float]) -> list[Point]:
