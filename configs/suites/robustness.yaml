@@ -1,6 +1,6 @@
 # The robustness suite of issue 12: configs/navigate.yaml, unedited, over every world
 # kind x robot body x wall texture x camera rate x corridor width x start pose,
-# 20 seeds per cell (13 worlds x 32 cells x 20 seeds = 8320 runs). A sweep file.
+# 20 seeds per cell (13 worlds x 48 cells x 20 seeds = 12480 runs). A sweep file.
 #
 #   tauframe sweep configs/suites/robustness.yaml --workers 16     # -> runs/sweeps/robustness/
 #   tauframe sweep configs/suites/robustness.yaml --dry-run        # list the runs
@@ -29,7 +29,7 @@ worlds:
   T_right: {platform.world.kind: T, platform.world.turn: right, supervisor.commit.prefer: right}
 grid:
   platform.robot.model: [unicycle, skid_steer]
-  platform.texture.kind: [bernoulli, posters]
+  platform.texture.kind: [bernoulli, posters, realistic]
   platform.camera.fps: [15, 30]
   platform.world.width_m: [3.85, 3.0]
 zip:

@@ -42,7 +42,9 @@ from tauframe.errors import ConfigError
 if TYPE_CHECKING:
     from .textures import TextureConfig
 
-MATERIALS = ("brick", "concrete", "wood", "doors", "posters", "photos")
+#: part of the cache key of realistic walls: bump it when a material's drawing changes
+VERSION = 2
+
 PHOTOS = ("grace_hopper.jpg", "Minduka_Present_Blue_Pack.png")
 
 _WORDS = (
@@ -78,25 +80,32 @@ def realistic(cfg: TextureConfig, length_m: float, height_m: float, seed: int) -
 
     w, h = texture_size(cfg, length_m, height_m)
     img = np.full((h, w), 200, np.uint8)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng([seed, 2])
     ppm = w / length_m
-    lo, hi = cfg.segment_m
-    lo, hi = min(lo, hi), max(lo, hi)
+    for x0, x1, material in layout(cfg, length_m, seed):
+        c0, c1 = round(x0 * ppm), min(w, round(x1 * ppm))
+        if c1 > c0:
+            sub = np.ascontiguousarray(img[:, c0:c1])
+            _DRAW[material](sub, ppm, rng, x0)
+            img[:, c0:c1] = sub
+    if cfg.skirting_m > 0:
+        _skirting(img, ppm, cfg.skirting_m, rng)
+    return img
+
+
+def layout(cfg: TextureConfig, length_m: float, seed: int) -> list[tuple[float, float, str]]:
+    """The wall's stretches: (from, to) metres along it and the material of each."""
+    rng = np.random.default_rng([seed, 1])
+    lo, hi = min(cfg.segment_m), max(cfg.segment_m)
+    out: list[tuple[float, float, str]] = []
     x, previous = 0.0, ""
     while x < length_m:
         seg = float(rng.uniform(lo, hi))
         choices = [m for m in cfg.materials if m != previous] or list(cfg.materials)
-        material = str(choices[int(rng.integers(len(choices)))])
-        c0, c1 = round(x * ppm), min(w, round((x + seg) * ppm))
-        if c1 > c0:
-            sub = np.ascontiguousarray(img[:, c0:c1])
-            _DRAW[material](sub, ppm, rng, x)
-            img[:, c0:c1] = sub
+        previous = str(choices[int(rng.integers(len(choices)))])
+        out.append((x, min(length_m, x + seg), previous))
         x += seg
-        previous = material
-    if cfg.skirting_m > 0:
-        _skirting(img, ppm, cfg.skirting_m, rng)
-    return img
+    return out
 
 
 def light(img: Image, cfg: TextureConfig, length_m: float, seed: int) -> Image:
@@ -281,8 +290,30 @@ def _wood(img: Image, ppm: float, rng: np.random.Generator, x0: float) -> None:
 
 
 def _plaster(img: Image, ppm: float, rng: np.random.Generator) -> np.ndarray:
+    """Painted plaster with what such walls carry: power outlets above the skirting,
+    scuffs low down, the odd fire-exit sign."""
     h, w = img.shape
     out: np.ndarray = rng.uniform(185, 215) + 4.0 * _octaves((h, w), ppm, rng)
+    x = rng.uniform(0.2, 1.5) * ppm
+    while x < w - 0.1 * ppm:  # outlets: a plate with two sockets, 30 cm up
+        cy, half = h - 0.3 * ppm, 0.04 * ppm
+        a, b = round(x - half), round(x + half)
+        cv2.rectangle(out, (a, round(cy - half)), (b, round(cy + half)), 235.0, -1)
+        cv2.rectangle(out, (a, round(cy - half)), (b, round(cy + half)), 120.0, 1)
+        for dx in (-0.4, 0.4):
+            centre = (round(x + dx * half), round(cy))
+            cv2.circle(out, centre, max(1, round(0.25 * half)), 60.0, -1)
+        x += rng.uniform(0.8, 2.5) * ppm
+    for _ in range(int(rng.poisson(2.0 * w / ppm))):  # scuffs and marks, low down
+        cx, cy = rng.uniform(0, w), h - rng.uniform(0.15, 0.9) * ppm
+        axes = (max(1, round(rng.uniform(0.01, 0.05) * ppm)), max(1, round(0.01 * ppm)))
+        angle = rng.uniform(-30, 30)
+        cv2.ellipse(out, (round(cx), round(cy)), axes, angle, 0, 360, rng.uniform(120, 170), -1)
+    if rng.random() < 0.3 and w > 0.5 * ppm:  # a fire-exit sign, 1.8 m up
+        sx, sy = round(rng.uniform(0, w - 0.4 * ppm)), round(h - 1.9 * ppm)
+        if sy > 0:
+            cv2.rectangle(out, (sx, sy), (round(sx + 0.35 * ppm), round(sy + 0.15 * ppm)), 70.0, -1)
+            _text(out, "EXIT", sx + 0.05 * ppm, sy + 0.11 * ppm, 0.08 * ppm, 235.0)
     return out
 
 
@@ -312,7 +343,7 @@ def _doors(img: Image, ppm: float, rng: np.random.Generator, x0: float) -> None:
             cv2.rectangle(out, (sx, sy), (round(sx + 0.3 * ppm), round(sy + 0.12 * ppm)), 40.0, -1)
             _text(out, str(room), sx + 0.03 * ppm, sy + 0.09 * ppm, 0.06 * ppm, 235.0)
         room += 1
-        x = b + rng.uniform(1.0, 2.5) * ppm
+        x = b + rng.uniform(0.5, 1.8) * ppm
     _put(img, out)
 
 

@@ -29,6 +29,7 @@ from tauframe.errors import ConfigError, UserError
 
 from . import camera as cam
 from .episode import Episode
+from .materials import VERSION as MATERIALS_VERSION
 from .materials import check_images, image_digests
 from .meshes import cache_key, cache_root, use_folder
 from .renderer import Connection, connect
@@ -168,6 +169,8 @@ class PybulletPlatform:
         texturing = c.egl_texturing if self._conn.renderer == "egl" else "uv"
         key = {"world": self.world, "texture": c.texture.model_dump(), "seed": c.seed}
         key["images"] = image_digests(c.texture)  # a user's image edited in place
+        if c.texture.kind == "realistic":
+            key["materials_version"] = MATERIALS_VERSION  # the generator's, bumped on change
         root = cache_root(c.cache_dir) / "pybullet"
         try:
             folder = use_folder(root, cache_key({"v": 1, **key}))

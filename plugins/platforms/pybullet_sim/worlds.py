@@ -228,8 +228,8 @@ def add_clutter(world: World, c: ClutterConfig, seed: int, tries: int = 60) -> W
     lengths = np.array([w.length for w in hosts])
     walls = list(world.walls)
     start = np.array(world.start[:2])
-    kinds = ["box"] * c.boxes + ["pillar"] * c.pillars
-    for part in rng.permutation(kinds):
+    kinds: list[Literal["box", "pillar"]] = ["box"] * c.boxes + ["pillar"] * c.pillars
+    for part in [kinds[int(i)] for i in rng.permutation(len(kinds))]:
         for _ in range(tries):
             host = hosts[int(rng.choice(len(hosts), p=lengths / lengths.sum()))]
             if part == "box":
@@ -242,7 +242,7 @@ def add_clutter(world: World, c: ClutterConfig, seed: int, tries: int = 60) -> W
             if host.length < size + 0.2:
                 continue
             s0 = float(rng.uniform(0.1, host.length - size - 0.1))
-            item = _against(host, s0, size, depth, height, part)  # type: ignore[arg-type]
+            item = _against(host, s0, size, depth, height, part)
             if _fits(item, host, walls, start, c):
                 walls.append(item)
                 break

@@ -193,14 +193,19 @@ def test_clutter_refuses_a_gap_the_robot_cannot_pass_and_world_files() -> None:
     ids=lambda t: "+".join(t.get("materials", [])) or t.get("floor", "mix"),
 )
 def test_sim_realistic_frames_have_features(tmp_path: Path, texture: dict[str, Any]) -> None:
-    """ORB finds features on the first frame (measured 70-420 on seeds 0-2 at
-    320x240; a featureless world gives ~0), and a seed reproduces it from the cache."""
+    """ORB finds features on the first frame (measured 90-510 on seeds 0-2 at
+    320x240; a featureless world gives ~0), and a seed reproduces it through the
+    verified cache."""
     image, folder = first_frame(tmp_path, texture, seed=1)
     assert 40 <= _orb(image) <= 1500
     if "materials" in texture:
         return
+    png = folder / "wall0.png"
+    data = png.read_bytes()
+    png.write_bytes(data[: len(data) // 3])  # a damaged cache entry: rebuilt, not used
     again, folder2 = first_frame(tmp_path, texture, seed=1)
     assert folder2 == folder and np.array_equal(again, image)
+    assert png.read_bytes() == data
     other, _ = first_frame(tmp_path, texture, seed=2)
     assert not np.array_equal(other, image)
 
