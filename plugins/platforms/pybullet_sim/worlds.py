@@ -228,7 +228,9 @@ def add_clutter(world: World, c: ClutterConfig, seed: int, tries: int = 60) -> W
     lengths = np.array([w.length for w in hosts])
     walls = list(world.walls)
     start = np.array(world.start[:2])
-    kinds: list[Literal["box", "pillar"]] = ["box"] * c.boxes + ["pillar"] * c.pillars
+    box: Literal["box", "pillar"] = "box"
+    pillar: Literal["box", "pillar"] = "pillar"
+    kinds = [box] * c.boxes + [pillar] * c.pillars
     for part in [kinds[int(i)] for i in rng.permutation(len(kinds))]:
         for _ in range(tries):
             host = hosts[int(rng.choice(len(hosts), p=lengths / lengths.sum()))]
