@@ -11,6 +11,7 @@
 # the goal's branch by platform.world.turn; both are set together per world below.
 description: "Issue 12 robustness: navigate.yaml over worlds x robot x texture x fps x width x start pose, 20 seeds"
 base: ../navigate.yaml
+max_runs: 12480   # the whole suite: more than the default 10000
 set:
   platform.max_time_s: 90
 worlds:
