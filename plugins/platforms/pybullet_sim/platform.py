@@ -29,6 +29,8 @@ from tauframe.errors import ConfigError, UserError
 
 from . import camera as cam
 from .episode import Episode
+from .materials import VERSION as MATERIALS_VERSION
+from .materials import check_images, image_digests
 from .meshes import cache_key, cache_root, use_folder
 from .renderer import Connection, connect
 from .robot import RobotConfig, SkidSteer, Unicycle
@@ -78,6 +80,15 @@ def check_fit(c: PybulletConfig, world: World, start: tuple[float, float, float]
                 f" ({2 * radius:g} m across: platform.robot.radius_m = {radius:g})"
             ]
         )
+    clutter = c.world.clutter
+    if (clutter.boxes or clutter.pillars) and clutter.min_gap_m < 2 * radius:
+        raise ConfigError(
+            [
+                f"platform.world.clutter.min_gap_m: {clutter.min_gap_m:g} m would let clutter"
+                f" close the way to less than the robot ({2 * radius:g} m across:"
+                f" platform.robot.radius_m = {radius:g})"
+            ]
+        )
     clearance = world.wall_distance(start[0], start[1])
     if clearance < radius:
         where = f"{c.world.file}: start" if c.world.file else "platform.robot.start_offset_m"
@@ -109,11 +120,12 @@ class PybulletPlatform:
 
     def __init__(self, config: PybulletConfig) -> None:
         self.config = c = config
-        self.world: World = build_world(c.world)
+        self.world: World = build_world(c.world, c.seed)
         self.camera = cam.intrinsics(c.camera)
         self.start = start_pose(c, self.world)
         check_fit(c, self.world, self.start)
         check_textures(self.world, c.texture, c.world)  # a 1e12 m wall: refused, not built
+        check_images(c.texture)
         self.total_frames: int | None = math.ceil(c.max_time_s * c.camera.fps) + 1
         self.episode = Episode(self.world, c.robot.radius_m)
         self._conn: Connection | None = None
@@ -130,9 +142,10 @@ class PybulletPlatform:
     def check(cls, config: PybulletConfig) -> None:
         """What ``tauframe validate`` checks without connecting to pybullet: the world
         (a world file is read) and that the robot fits in it at its start pose."""
-        world = build_world(config.world)
+        world = build_world(config.world, config.seed)
         check_fit(config, world, start_pose(config, world))
         check_textures(world, config.texture, config.world)
+        check_images(config.texture)
 
     # -- lifecycle -----------------------------------------------------------------
     def __enter__(self) -> PybulletPlatform:
@@ -155,6 +168,9 @@ class PybulletPlatform:
         self._renderer, self._renderer_note = self._conn.renderer, self._conn.note
         texturing = c.egl_texturing if self._conn.renderer == "egl" else "uv"
         key = {"world": self.world, "texture": c.texture.model_dump(), "seed": c.seed}
+        key["images"] = image_digests(c.texture)  # a user's image edited in place
+        if c.texture.kind == "realistic":
+            key["materials_version"] = MATERIALS_VERSION  # the generator's, bumped on change
         root = cache_root(c.cache_dir) / "pybullet"
         try:
             folder = use_folder(root, cache_key({"v": 1, **key}))
