@@ -20,7 +20,9 @@ def add_parser(sub: Any) -> None:
     sp.add_argument(
         "--address", help="ray: cluster address (default $RAY_ADDRESS, else a local instance)"
     )
-    add_set_option(sp, "platform.max_time_s=20")  # every run, before the variants' own
+    # every run, before the variants' own; seeds, seed_keys, max_runs and metrics
+    # change the sweep file itself (--set seeds=3: a quick form of a long sweep)
+    add_set_option(sp, "platform.max_time_s=20 or --set seeds=3")
     sp.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
     sp.add_argument("--quiet", action="store_true", help="no progress, no table")
     sp.add_argument(

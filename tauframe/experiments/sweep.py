@@ -31,7 +31,7 @@ from typing import Any, Literal
 
 from tauframe.errors import UserError
 from tauframe.experiments.executors import RunSpec, finished
-from tauframe.experiments.sweepfile import SweepFile, check_size, expand, read_sweep
+from tauframe.experiments.sweepfile import SweepFile, check_size, expand, read_sweep, split_sets
 
 
 @dataclass(frozen=True)
@@ -56,11 +56,12 @@ def sweep_command(path: Path, opts: SweepOptions) -> int:
     if opts.workers is not None and opts.workers < 1:
         raise UserError(f"--workers: must be >= 1 (got {opts.workers})")
     started = time.perf_counter()
-    spec = read_sweep(path)
+    sweep_sets, run_sets = split_sets(opts.sets)
+    spec = read_sweep(path, sweep_sets)
     if opts.max_runs is not None and opts.max_runs < 1:
         raise UserError(f"--max-runs: must be >= 1 (got {opts.max_runs})")
     check_size(spec, path, opts.max_runs)  # before the registry: a typo fails at once
-    runs = expand(spec, path, manager.load_registry(), opts.sets, opts.max_runs)
+    runs = expand(spec, path, manager.load_registry(), run_sets, opts.max_runs)
     out = opts.out if opts.out is not None else Path("runs") / "sweeps" / path.stem
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a directory")

@@ -95,12 +95,26 @@ class SweepFile(BaseModel):
         return list(range(self.seeds)) if isinstance(self.seeds, int) else list(self.seeds)
 
 
-def read_sweep(path: Path) -> SweepFile:
-    """Load and check a sweep file; one line per problem, naming the file and key."""
+#: sweep-file keys that ``--set`` may change (``--set seeds=3`` for a quick form of a
+#: long sweep); no pipeline config has a top-level key of these names
+SWEEP_KEYS = ("seeds", "seed_keys", "max_runs", "metrics")
+
+
+def split_sets(sets: Sequence[str]) -> tuple[list[str], list[str]]:
+    """``--set`` items for the sweep file itself (:data:`SWEEP_KEYS`), and the rest,
+    which go to every run's pipeline config."""
+    own = [s for s in sets if s.partition("=")[0].strip().split(".")[0] in SWEEP_KEYS]
+    return own, [s for s in sets if s not in own]
+
+
+def read_sweep(path: Path, sets: Sequence[str] = ()) -> SweepFile:
+    """Load and check a sweep file, with ``sets`` (sweep-file keys only) applied; one
+    line per problem, naming the file and key."""
     from tauframe.config.errors import format_errors
     from tauframe.config.loader import read_yaml, safe_load
+    from tauframe.config.overrides import apply_overrides
 
-    data = read_yaml(path)
+    data = apply_overrides(read_yaml(path), sets, str(path))
     try:
         return SweepFile.model_validate(data)
     except ValidationError as exc:

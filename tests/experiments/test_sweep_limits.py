@@ -166,3 +166,47 @@ def test_bench_sizes_that_cannot_fit_are_refused_before_rendering(
     argv: list[str], fragment: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
     refused(["bench", *argv], capsys, fragment)
+
+
+def test_sweep_set_seeds_changes_the_sweep_file_not_the_runs(tmp_path: Path) -> None:
+    """`--set seeds=3` is the quick form of a long sweep: it sets the sweep file's own
+    key (a pipeline config has no `seeds`), while other keys still go to every run."""
+    from tauframe.experiments.sweepfile import split_sets
+
+    (tmp_path / "base.yaml").write_text("platform: {type: synthetic, frames: 3}\n")
+    path = tmp_path / "sweep.yaml"
+    path.write_text("base: base.yaml\nseeds: 20\n")
+    own, runs = split_sets(["seeds=3", "platform.frames=2", "max_runs=5"])
+    assert own == ["seeds=3", "max_runs=5"] and runs == ["platform.frames=2"]
+    spec = read_sweep(path, own)
+    assert spec.seed_list == [0, 1, 2] and spec.max_runs == 5
+    assert (
+        main(
+            [
+                "sweep",
+                str(path),
+                "--set",
+                "seeds=3",
+                "--dry-run",
+                "--quiet",
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "sweep",
+                str(path),
+                "--set",
+                "seeds=0",
+                "--dry-run",
+                "--quiet",
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
+        == 2
+    )
