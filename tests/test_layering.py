@@ -84,9 +84,19 @@ RULES: dict[str, Rule] = {
         "config may import errors, core.types, core.stages and extend",
     ),
     "tauframe.config.settings": Rule(
-        ("tauframe.errors", "tauframe.config.base", "tauframe.config.faults"),
-        "config.settings (the models core reads) may import only errors, config.base and"
-        " config.faults",
+        (
+            "tauframe.errors",
+            "tauframe.config.base",
+            "tauframe.config.faults",
+            "tauframe.config.manoeuvre",
+        ),
+        "config.settings (the models core reads) may import only errors, config.base,"
+        " config.faults and config.manoeuvre",
+    ),
+    "tauframe.config.manoeuvre": Rule(
+        ("tauframe.errors", "tauframe.config.base"),
+        "config.manoeuvre (the blind and commit models, re-exported by config.settings)"
+        " may import only errors and config.base",
     ),
     "tauframe.config.faults": Rule(
         ("tauframe.errors", "tauframe.config.base"),

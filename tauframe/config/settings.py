@@ -28,6 +28,7 @@ from tauframe.config.faults import (
     Stall,
     Window,
 )
+from tauframe.config.manoeuvre import Blind, Commit
 
 #: the most tracks a re-detection may ask for: the count reaches the detector's C
 #: int (ORB's nfeatures allocates for it), and 100 000 tracks is already minutes a frame
@@ -181,6 +182,12 @@ class Classify(Strict):
         description="a side whose feature count falls below this fraction of its last"
         " count (from at least 2 x min_count) has opened: turn towards it",
     )
+    wall_windows: int = Field(
+        1,
+        ge=1,
+        description="wall_left / wall_right only after this many consecutive one-sided"
+        " decisions of that side; until then corridor (a one-off one-sided window is noise)",
+    )
 
     @property
     def ahead_tau_s(self) -> float:
@@ -206,74 +213,6 @@ class Rule(Strict):
 
     when: Literal["any", "corridor", "wall_left", "wall_right", "turn", "blind"]
     use: str
-
-
-class Blind(Strict):
-    """What to do with no lateral cue (docs/control.md, "Blind").
-
-    ``stop`` stops (a stopped robot sees no flow, so this ends the run safely).
-    ``slow`` creeps straight at ``speed``, but only as far as the last readings before
-    the loss showed free space (the nearest tau x the speed it was sensed at, less
-    ``clearance_m``), then stops. ``recover`` creeps likewise, then rotates in place
-    towards the side that was open by at least ``rotate_rad`` and until features are
-    back, then creeps to measure tau again. Neither drives into what it last saw.
-    """
-
-    action: Literal["stop", "slow", "recover"] = "stop"
-    speed: float = Field(0.1, ge=0.0, description="forward speed for 'slow' and 'recover'")
-    clearance_m: float = Field(
-        1.0, ge=0.0, description="stop creeping this far short of the nearest point last seen"
-    )
-    rotate_u: float = Field(0.5, gt=0.0, description="recover: turn rate in place, rad/s")
-    rotate_rad: float = Field(
-        0.8, gt=0.0, description="recover: rotate at least this far before creeping"
-    )
-
-
-class Commit(Strict):
-    """A committed manoeuvre: once "turn" is classified, keep turning the same way
-    (the direction is chosen once) until an exit condition holds (docs/control.md).
-
-    Exit: the measured heading change reaches ``min_heading_rad`` (platforms with a
-    yaw rate or odometry), or without one ``min_dwell_s`` has passed, and then the
-    readings no longer say "turn" (the visual "corridor again" cue). ``max_heading_rad``
-    and ``max_s`` end it unconditionally, so it cannot spin for ever.
-    """
-
-    enabled: bool = True
-    min_u: float = Field(0.5, ge=0.0, description="weakest turn rate while committed, rad/s")
-    min_heading_rad: float = Field(0.5, gt=0.0, description="measured turn before the exit")
-    max_heading_rad: float = Field(2.8, gt=0.0, description="measured turn that ends it")
-    min_dwell_s: float = Field(2.0, ge=0.0, description="without a measured yaw: least time")
-    max_s: float = Field(15.0, gt=0.0, description="longest manoeuvre")
-    stop_tau_s: float | None = Field(
-        None, gt=0.0, description="an inner ROI below this while committed: turn in place"
-    )
-    prefer: Literal["left", "right"] = Field(
-        "left", description="direction when no cue decides, and at a T (both sides opened)"
-    )
-    open_rise: float | None = Field(
-        0.6,
-        gt=0.0,
-        description="a side ROI's tau rising by this fraction between decisions: that side"
-        " opened; remembered for memory_s, it chooses the direction; null: off",
-    )
-    memory_s: float = Field(6.0, gt=0.0, description="how long an opening is remembered")
-    continue_s: float = Field(
-        3.0, ge=0.0, description="a turn within this of the last one's end: the same way"
-    )
-    tie_s: float = Field(
-        1.5, ge=0.0, description="both sides opened within this of each other: a T (prefer)"
-    )
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Commit:
-        if self.max_heading_rad <= self.min_heading_rad:
-            raise ValueError(
-                f"max_heading_rad ({self.max_heading_rad}) must exceed min_heading_rad"
-                f" ({self.min_heading_rad})"
-            )
-        return self
 
 
 class SupervisorConfig(Strict):

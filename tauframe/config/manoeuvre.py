@@ -1,0 +1,98 @@
+"""Config models of the supervisor's memory across decisions (tauframe/core/manoeuvre.py):
+the blind fallback and committed manoeuvres. Kept apart from settings.py, which
+re-exports them, so each module stays one topic and under 400 lines.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from tauframe.config.base import Strict
+
+
+class Blind(Strict):
+    """What to do with no lateral cue (docs/control.md, "Blind").
+
+    ``stop`` stops (a stopped robot sees no flow, so this ends the run safely).
+    ``slow`` creeps straight at ``speed``, but only as far as the last readings before
+    the loss showed free space (the nearest tau x the speed it was sensed at, less
+    ``clearance_m``), then stops. ``recover`` creeps likewise, then rotates in place
+    towards the side that was open by at least ``rotate_rad`` and until features are
+    back, then creeps to measure tau again. Neither drives into what it last saw.
+    """
+
+    action: Literal["stop", "slow", "recover"] = "stop"
+    speed: float = Field(0.1, ge=0.0, description="forward speed for 'slow' and 'recover'")
+    clearance_m: float = Field(
+        1.0, ge=0.0, description="stop creeping this far short of the nearest point last seen"
+    )
+    rotate_u: float = Field(0.5, gt=0.0, description="recover: turn rate in place, rad/s")
+    rotate_rad: float = Field(
+        0.8, gt=0.0, description="recover: rotate at least this far before creeping"
+    )
+
+
+class Commit(Strict):
+    """A committed manoeuvre: once "turn" is classified, keep turning the same way
+    (the direction is chosen once) until an exit condition holds (docs/control.md).
+
+    Exit: the measured heading change reaches ``min_heading_rad`` (platforms with a
+    yaw rate or odometry), or without one ``min_dwell_s`` has passed, and then the
+    readings no longer say "turn" (the visual "corridor again" cue). ``max_heading_rad``
+    and ``max_s`` end it unconditionally, so it cannot spin for ever.
+    """
+
+    enabled: bool = True
+    min_u: float = Field(0.5, ge=0.0, description="weakest turn rate while committed, rad/s")
+    min_heading_rad: float = Field(0.5, gt=0.0, description="measured turn before the exit")
+    max_heading_rad: float = Field(2.8, gt=0.0, description="measured turn that ends it")
+    min_dwell_s: float = Field(2.0, ge=0.0, description="without a measured yaw: least time")
+    max_s: float = Field(15.0, gt=0.0, description="longest manoeuvre")
+    stop_tau_s: float | None = Field(
+        None, gt=0.0, description="an inner ROI below this while committed: turn in place"
+    )
+    prefer: Literal["left", "right"] = Field(
+        "left", description="direction when no cue decides, and at a T (both sides opened)"
+    )
+    open_rise: float | None = Field(
+        0.6,
+        gt=0.0,
+        description="a side ROI's tau rising by this fraction between decisions: that side"
+        " opened; remembered for memory_s, it chooses the direction; null: off",
+    )
+    memory_s: float = Field(6.0, gt=0.0, description="how long an opening is remembered")
+    continue_s: float = Field(
+        3.0, ge=0.0, description="a turn within this of the last one's end: the same way"
+    )
+    tie_s: float = Field(
+        1.5, ge=0.0, description="both sides opened within this of each other: a T (prefer)"
+    )
+    rise_max_turn_rad: float | None = Field(
+        None,
+        gt=0.0,
+        description="a rise is an opening only if the measured heading changed less than"
+        " this since the last decision (else the robot's own rotation moved the view)",
+    )
+    continue_max_rad: float | None = Field(
+        None,
+        gt=0.0,
+        description="continue_s applies only to a last turn that got less than this far"
+        " (a corner stopped short); a completed one is not carried into the next",
+    )
+    exit_windows: int = Field(
+        1, ge=1, description="consecutive decisions not 'turn' (after the heading) that end it"
+    )
+    speed: float | None = Field(
+        None, ge=0.0, description="speed cap while committed (a slow body turns at low speed)"
+    )
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Commit:
+        if self.max_heading_rad <= self.min_heading_rad:
+            raise ValueError(
+                f"max_heading_rad ({self.max_heading_rad}) must exceed min_heading_rad"
+                f" ({self.min_heading_rad})"
+            )
+        return self
