@@ -8,12 +8,16 @@ left wall, tau_x < c and u < 0 turns right, away from it; the right wall mirrors
 sense window in sense/act mode), as the reference code does on entering its single
 wall branch: the robot keeps the distance it had when the other wall disappeared.
 The reference then overwrote that value with a constant 1 s; ``c: 1.0`` is that.
+``c_min`` / ``c_max`` bound the automatic set point: the first window after a turn or
+on a sparse wall can read a distant or noisy point (10-28 s), which the law would
+otherwise hold by steering far away from the wall, or at it (issue 12).
 Engagement is recognised from ``state.extras["selected_at"]`` (set by the
 supervisor), so c is taken afresh each time the law is switched back in.
 """
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
@@ -32,6 +36,8 @@ class SingleWallConfig(BaseModel):
     side: Literal["left", "right"] = Field("left", description="which side the wall is on")
     k: float = Field(1.0, gt=0.0, description="gain, rad/s per s of tau")
     c: float | Literal["auto"] = Field(1.0, description="tau set point in s, or 'auto'")
+    c_min: float | None = Field(None, gt=0.0, description="c: auto is at least this, s")
+    c_max: float | None = Field(None, gt=0.0, description="c: auto is at most this, s")
     v: float = Field(0.5, ge=0.0, description="forward speed, m/s")
     max_u: float = Field(1.0, gt=0.0, description="turn-rate saturation, rad/s")
 
@@ -64,7 +70,8 @@ class SingleWall:
             if engaged != self._engaged:
                 self._engaged, self.c = engaged, None
             if self.c is None and tau is not None:
-                self.c = tau
+                lo, hi = self.config.c_min or 0.0, self.config.c_max or math.inf
+                self.c = min(max(tau, lo), hi)  # a distant or noisy first reading: bounded
         if tau is None or self.c is None:
             return Command(self.config.v, 0.0, self.name, state.phase)
         u = saturate(self.sign * self.config.k * (tau - self.c), self.config.max_u)

@@ -16,7 +16,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tauframe.core.types import Motion
+from tauframe.config.settings import SupervisorConfig
+from tauframe.core.classify import History, open_side
+from tauframe.core.types import Motion, Readings
 
 
 def wrap(a: float) -> float:
@@ -81,3 +83,30 @@ class Recovery:
         if heading is not None and self.h0 is not None:
             return abs(heading - self.h0)
         return rate * (t - self.t0)
+
+
+def choose_direction(
+    t: float,
+    opened: dict[str, float],
+    ended: tuple[float, float, float | None] | None,
+    readings: Readings,
+    hist: History | None,
+    config: SupervisorConfig,
+) -> float:
+    """A new manoeuvre's direction, +1 left or -1 right, in order: the last
+    manoeuvre's, if it ended within ``continue_s`` having turned less than
+    ``continue_max_rad`` (a corner taken in two goes, not the next corner of an S);
+    a side whose wall was seen to end (``opened``: side -> when) within ``memory_s``,
+    both within ``tie_s`` of each other a T (``prefer``), else the latest; else
+    ``open_side`` of the readings."""
+    c = config.commit
+    recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
+    if ended is not None and t - ended[0] <= c.continue_s:
+        short = c.continue_max_rad is None or ended[2] is None or ended[2] < c.continue_max_rad
+        if short:
+            return ended[1]  # the last turn, stopped short: carry on the same way
+    if len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
+        return 1.0 if c.prefer == "left" else -1.0  # both ended: a T, the setting's
+    if recent:  # one wall ended (the latest): an L's open side
+        return 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
+    return open_side(readings, config.classify, hist, c.prefer)

@@ -34,7 +34,7 @@ from tauframe.core.classify import (
     uniform,
     usable,
 )
-from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery
+from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery, choose_direction
 from tauframe.core.stages import Controller
 from tauframe.core.types import Command, ControlState, Motion, Readings
 
@@ -86,7 +86,10 @@ class Supervisor:
         self._probe_since: float | None = None
         self._turned_to: float | None = None  # the direction of the last manoeuvre
         self._opened: dict[str, float] = {}  # side -> when its wall was last seen to end
-        self._ended: tuple[float, float] | None = None  # when the last manoeuvre ended, its way
+        self._ended: tuple[float, float, float | None] | None = None  # when, way, how far
+        self._exits = 0  # decisions in a row that would end the manoeuvre
+        self._last_h: float | None = None  # the measured heading at the last decision
+        self._wall_env, self._wall_run = "", 0  # the last raw class and its run length
 
     # -- classification and selection ------------------------------------------------
     def history(self, t: float) -> History | None:
@@ -126,18 +129,20 @@ class Supervisor:
 
     def commit(self, t: float, env: str, readings: Readings, hist: History | None) -> str:
         """The class after the committed manoeuvre: "turn" while one is held. A new one
-        starts on "turn", with its direction chosen here, once (the last manoeuvre's if
-        it ended within ``continue_s``; a side whose wall was seen to end within
-        ``memory_s``; both: ``prefer``; else ``open_side``); it ends
-        when it has
-        turned enough (measured, or ``min_dwell_s`` without a yaw measurement) and the
-        readings no longer say "turn", or unconditionally at its maxima."""
+        starts on "turn", with its direction chosen here, once (``choose_direction``);
+        it ends when it has turned enough (measured, or ``min_dwell_s`` without a yaw
+        measurement) and ``exit_windows`` decisions in a row no longer say "turn", or
+        unconditionally at its maxima."""
         c = self.config.commit
         if not c.enabled:
             return env
         m, h = self.manoeuvre, self.heading.value
         if m is None:
-            if c.open_rise is not None and not self._at_rest():
+            self._exits = 0
+            still = c.rise_max_turn_rad is None or h is None or self._last_h is None
+            if not still and abs(h - self._last_h) < c.rise_max_turn_rad:  # type: ignore[operator]
+                still = True  # a rise while the heading changed is the view moving, not a wall
+            if c.open_rise is not None and not self._at_rest() and still:
                 # a rise to a uniform view is the outer ROI finding the wall ahead, unless
                 # the other side has just opened too (a T: both see its far wall then)
                 flat_view = uniform(readings, self.config.classify)
@@ -146,15 +151,7 @@ class Supervisor:
                     if not flat_view or (other is not None and t - other <= c.tie_s):
                         self._opened[side] = t
             if env == "turn":
-                recent = {k: w for k, w in self._opened.items() if t - w <= c.memory_s}
-                if self._ended is not None and t - self._ended[0] <= c.continue_s:
-                    d = self._ended[1]  # the last turn, stopped short: carry on the same way
-                elif len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
-                    d = 1.0 if c.prefer == "left" else -1.0  # both ended: a T, the setting's
-                elif recent:  # one wall ended (the latest): an L's open side
-                    d = 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
-                else:
-                    d = open_side(readings, self.config.classify, hist, c.prefer)
+                d = choose_direction(t, self._opened, self._ended, readings, hist, self.config)
                 self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
             return env
         turned = m.turned(h)
@@ -162,15 +159,27 @@ class Supervisor:
             self.manoeuvre = None
             return env
         enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
-        if enough and env != "turn":
+        self._exits = self._exits + 1 if enough and env != "turn" else 0
+        if self._exits >= c.exit_windows or (enough and env == "blind"):
             # done; blind here hands over to the blind fallback, which rotates on
             # the same way (``_turned_to``) rather than choosing again
             self.manoeuvre, self._turned_to = None, m.direction
-            self._ended = (t, m.direction)
+            self._ended = (t, m.direction, turned)
             return env
         if env == "blind":  # the fallback turns in place; the manoeuvre waits for features
             return env
         return "turn"
+
+    def _gate_wall(self, env: str) -> str:
+        """``classify.wall_windows``: a one-sided class only after that many decisions
+        in a row of the same side; until then the corridor law (which skips a pair
+        with a missing side: it drives straight) holds."""
+        n = self.config.classify.wall_windows
+        self._wall_run = self._wall_run + 1 if env == self._wall_env else 1
+        self._wall_env = env
+        if env in ("wall_left", "wall_right") and self._wall_run < n:
+            return "corridor"
+        return env
 
     # -- stepping --------------------------------------------------------------------
     def phase(self, t: float) -> tuple[str, int, float]:
@@ -267,9 +276,11 @@ class Supervisor:
         raw = classify(readings, self.config.classify, was=self._last_env, history=hist)
         if self._at_rest():
             raw = "blind"
+        raw = self._gate_wall(raw)
         env = self.commit(t, raw, readings, hist)
         law = self.select(env, t)
         self._last_readings, self._last_env, self._last_t = readings, env, t
+        self._last_h = self.heading.value
         self._last_v = self._v
         if raw != "blind":
             self._seen, self.recovery, self._travel = readings, None, 0.0
@@ -320,6 +331,8 @@ class Supervisor:
         near = [x for n in inner if (x := usable(readings, n)) is not None]
         if c.stop_tau_s is not None and near and min(near) < c.stop_tau_s:
             v = 0.0
+        if c.speed is not None:
+            v = min(v, c.speed)
         return Command(v, u, cmd.law, cmd.phase)
 
     def _blind_command(self, t: float, phase: str, readings: Readings) -> Command:

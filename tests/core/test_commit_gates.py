@@ -1,0 +1,87 @@
+"""The gates added against the failure causes of docs/robustness.md (issue 12):
+rises ignored while turning, a completed turn not carried into the next corner,
+exits after several "corridor again" windows, a speed cap while committed, and
+one-sided classes only after several windows."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from tauframe.plugins.controllers.single_wall import SingleWall, SingleWallConfig
+
+from tauframe.config.settings import SupervisorConfig
+from tauframe.core.classify import History
+from tauframe.core.manoeuvre import choose_direction
+from tauframe.core.types import ControlState
+
+from core.test_manoeuvre import CORNER, CORRIDOR, Body, drive, rd, side_opened, supervisor
+
+
+def test_a_rise_while_the_heading_changes_is_not_an_opening() -> None:
+    for turned, recorded in ((0.3, False), (0.05, True)):
+        sup = supervisor(commit={"rise_max_turn_rad": 0.1})
+        sup._last_readings, sup._last_h, sup.heading.value = CORRIDOR, 0.0, turned
+        sup._v = 1.0
+        sup.commit(1.0, "corridor", side_opened("left"), History(CORRIDOR, 0.65))
+        assert ("left" in sup._opened) is recorded
+
+
+def test_a_completed_turn_is_not_continued_into_the_next_corner() -> None:
+    cfg = SupervisorConfig.model_validate(
+        {
+            "classify": {"left": ["l", "fl"], "right": ["r", "fr"], "centre": "c"},
+            "commit": {"continue_s": 3.0, "continue_max_rad": 1.0},
+        }
+    )
+    right_open = rd(2.8, 2.9, 2.5, 3.4, 3.3)  # the right side farther: open_side says right
+    # the last turn (left) got 1.5 rad, 1 s ago: a completed corner, choose afresh
+    assert choose_direction(5.0, {}, (4.0, 1.0, 1.5), right_open, None, cfg) == -1.0
+    # it stopped short at 0.3 rad: carry on the same way
+    assert choose_direction(5.0, {}, (4.0, 1.0, 0.3), right_open, None, cfg) == 1.0
+    # too long ago: afresh
+    assert choose_direction(9.0, {}, (4.0, 1.0, 0.3), right_open, None, cfg) == -1.0
+
+
+def turn_length(**commit: Any) -> float:
+    body = Body(0.0)
+    sup = supervisor(commit=commit)
+    frames = drive(sup, [(CORRIDOR, 1.3), (CORNER, 0.65), (CORRIDOR, 6.0)], body)
+    turn_t = [t for t, d, _ in frames if d.env == "turn" and d.command.phase == "act"]
+    return max(turn_t) - min(turn_t)
+
+
+def test_exit_waits_for_several_corridor_windows() -> None:
+    one, two = turn_length(exit_windows=1), turn_length(exit_windows=2)
+    assert two >= one + 0.6  # one more sense/act cycle (0.65 s) of turning
+
+
+def test_commit_speed_caps_the_turn() -> None:
+    frames = drive(supervisor(commit={"speed": 0.2}), [(CORRIDOR, 1.3), (CORNER, 2.0)], None)
+    vs = [d.command.v for _, d, _ in frames if d.env == "turn" and d.command.phase == "act"]
+    assert vs and max(vs) <= 0.2
+
+
+def test_one_sided_class_only_after_wall_windows() -> None:
+    sup = supervisor(
+        classify={
+            "left": ["l", "fl"],
+            "right": ["r", "fr"],
+            "centre": "c",
+            "turn_tau_s": 4.0,
+            "wall_windows": 3,
+        }
+    )
+    seq = ["wall_left", "wall_left", "wall_left", "corridor", "wall_right", "wall_left"]
+    out = [sup._gate_wall(e) for e in seq]
+    assert out == ["corridor", "corridor", "wall_left", "corridor", "corridor", "corridor"]
+    default = supervisor()
+    assert default._gate_wall("wall_left") == "wall_left"  # wall_windows 1: at once
+
+
+def test_single_wall_auto_set_point_is_bounded() -> None:
+    law = SingleWall(SingleWallConfig(roi="fl", side="left", c="auto", c_min=1.0, c_max=4.0))
+    state = ControlState(t=0.0, phase="act", extras={"selected_at": 0.0})
+    law.command(rd(20.0, 4.0, None, None, None), state)
+    assert law.c == 4.0
+    law.command(rd(0.5, 4.0, None, None, None), ControlState(1.0, "act", {"selected_at": 1.0}))
+    assert law.c == 1.0
