@@ -7,14 +7,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from core.test_manoeuvre import CORNER, CORRIDOR, Body, drive, rd, side_opened, supervisor
 from tauframe.plugins.controllers.single_wall import SingleWall, SingleWallConfig
 
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History
 from tauframe.core.manoeuvre import choose_direction
 from tauframe.core.types import ControlState
-
-from core.test_manoeuvre import CORNER, CORRIDOR, Body, drive, rd, side_opened, supervisor
 
 
 def test_a_rise_while_the_heading_changes_is_not_an_opening() -> None:

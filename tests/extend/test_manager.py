@@ -19,8 +19,6 @@ from tauframe.extend.registry import build_registry
 ROOT = Path(__file__).resolve().parents[2]
 
 
-
-
 def test_manager_builtin_entry_points_are_those_in_pyproject() -> None:
     """The built-ins come through the `tauframe` group of tauframe's own metadata; a
     stale install (pyproject changed, not reinstalled) fails here, not in a user's run."""
