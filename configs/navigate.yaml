@@ -19,6 +19,13 @@
 # what was asked (sense_act.act_until: heading); the blind fallback never creeps into
 # what it last saw (blind: recover); headway_s caps the speed by the nearest point
 # seen. At a T the branch is supervisor.commit.prefer (set it with platform.world.turn).
+# Against the failures measured in docs/robustness.md: a rise while the measured heading
+# changes is not an opening (commit.rise_max_turn_rad), a completed turn is not carried
+# into the next corner (commit.continue_max_rad), a manoeuvre ends only after two
+# "corridor again" windows (commit.exit_windows) and turns at no more than 0.3 m/s
+# (commit.speed: the skid-steer body barely turns at 1 m/s), a one-sided class needs
+# three windows in a row (classify.wall_windows) and the single-wall set point is
+# bounded to 1-4 s (c_min, c_max).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -44,15 +51,16 @@ controllers:
       - {left: fl, right: fr, k: 0.1}
       - {left: l, right: r, k: 0.1}
   corner: {type: turn, v: 0.5, max_u: 1.0}
-  wall_left: {type: single_wall, roi: fl, side: left, k: 1.0, c: auto, v: 1.0, max_u: 1.0}
-  wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, v: 1.0, max_u: 1.0}
+  wall_left: {type: single_wall, roi: fl, side: left, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0}
+  wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5}
-  classify: {turn_tau_s: 4.0, flat: 1.35}
-  commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4}
+  classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3}
+  commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
+           rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, speed: 0.3}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0}
-  headway_s: 1.5     # no faster than reaches the nearest point seen in 1.5 s
+  headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
   rules:
     - {when: corridor, use: balance}
     - {when: turn, use: corner}
