@@ -145,10 +145,13 @@ class Supervisor:
             if c.open_rise is not None and not self._at_rest() and still:
                 # a rise to a uniform view is the outer ROI finding the wall ahead, unless
                 # the other side has just opened too (a T: both see its far wall then)
+                # (both in the same window: a T, whichever side is looked at first)
                 flat_view = uniform(readings, self.config.classify)
-                for side in rose(readings, self.config.classify, hist, c.open_rise):
+                sides = rose(readings, self.config.classify, hist, c.open_rise)
+                for side in sides:
                     other = self._opened.get("right" if side == "left" else "left")
-                    if not flat_view or (other is not None and t - other <= c.tie_s):
+                    tie = len(sides) == 2 or (other is not None and t - other <= c.tie_s)
+                    if not flat_view or tie:
                         self._opened[side] = t
             if env == "turn":
                 d = choose_direction(t, self._opened, self._ended, readings, hist, self.config)

@@ -7,7 +7,16 @@ from __future__ import annotations
 
 from typing import Any
 
-from core.test_manoeuvre import CORNER, CORRIDOR, Body, drive, rd, side_opened, supervisor
+from core.test_manoeuvre import (
+    CORNER,
+    CORRIDOR,
+    SIDES,
+    Body,
+    drive,
+    rd,
+    side_opened,
+    supervisor,
+)
 from tauframe.plugins.controllers.single_wall import SingleWall, SingleWallConfig
 
 from tauframe.config.settings import SupervisorConfig
@@ -84,3 +93,14 @@ def test_single_wall_auto_set_point_is_bounded() -> None:
     assert law.c == 4.0
     law.command(rd(0.5, 4.0, None, None, None), ControlState(1.0, "act", {"selected_at": 1.0}))
     assert law.c == 1.0
+
+
+def test_both_outer_rois_rising_into_a_uniform_view_in_one_window_is_a_t() -> None:
+    """A T: both walls end together, and both outer ROIs then see the far wall (a
+    uniform view). Seen in one window, both are openings (it was order-dependent:
+    neither was recorded, and the branch fell to a near tie of the taus)."""
+    sup = supervisor(classify={**SIDES, "turn_tau_s": 4.0, "flat": 1.35})
+    sup._last_readings, sup._v = rd(2.6, 6.6, 6.6, 6.9, 2.6), 1.0
+    both = rd(6.1, 6.2, 6.8, 6.1, 6.1)  # uniform: the T's far wall through both openings
+    sup.commit(1.0, "corridor", both, History(rd(2.6, 6.6, 6.6, 6.9, 2.6), 0.65))
+    assert set(sup._opened) == {"left", "right"}
