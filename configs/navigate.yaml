@@ -58,7 +58,8 @@ supervisor:
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5}
   classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3}
   commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
-           rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, speed: 0.3}
+           rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, speed: 0.3,
+           free_margin: 0.09}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
   rules:

@@ -81,6 +81,13 @@ class Commit(Strict):
         description="continue_s applies only to a last turn that got less than this far"
         " (a corner stopped short); a completed one is not carried into the next",
     )
+    free_margin: float | None = Field(
+        None,
+        gt=0.0,
+        lt=1.0,
+        description="when the memory reads a T, mirrored taus differing by this fraction"
+        " of their sum choose the side with more room instead of prefer",
+    )
     exit_windows: int = Field(
         1, ge=1, description="consecutive decisions not 'turn' (after the heading) that end it"
     )

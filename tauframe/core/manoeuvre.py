@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.classify import History, open_side
+from tauframe.core.classify import History, open_side, usable
 from tauframe.core.types import Motion, Readings
 
 
@@ -106,7 +106,23 @@ def choose_direction(
         if short:
             return ended[1]  # the last turn, stopped short: carry on the same way
     if len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
-        return 1.0 if c.prefer == "left" else -1.0  # both ended: a T, the setting's
+        # both ended: a T, the setting's, unless the taus clearly show more room on
+        # one side (an S's next corner, whose two rises came close together)
+        score = free_score(readings, config)
+        if c.free_margin is not None and abs(score) >= c.free_margin:
+            return 1.0 if score > 0 else -1.0
+        return 1.0 if c.prefer == "left" else -1.0
     if recent:  # one wall ended (the latest): an L's open side
         return 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
     return open_side(readings, config.classify, hist, c.prefer)
+
+
+def free_score(readings: Readings, config: SupervisorConfig) -> float:
+    """sum(left - right) / sum(left + right) over the mirrored pairs that both have a
+    tau: positive, more room on the left. 0 without such a pair."""
+    score = total = 0.0
+    for ln, rn in zip(config.classify.left or [], config.classify.right or [], strict=False):
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is not None and rv is not None:
+            score, total = score + lv - rv, total + lv + rv
+    return score / total if total > 0.0 else 0.0

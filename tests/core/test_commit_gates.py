@@ -104,3 +104,14 @@ def test_both_outer_rois_rising_into_a_uniform_view_in_one_window_is_a_t() -> No
     both = rd(6.1, 6.2, 6.8, 6.1, 6.1)  # uniform: the T's far wall through both openings
     sup.commit(1.0, "corridor", both, History(rd(2.6, 6.6, 6.6, 6.9, 2.6), 0.65))
     assert set(sup._opened) == {"left", "right"}
+
+
+def test_a_t_reading_gives_way_to_clearly_more_room_on_one_side() -> None:
+    cfg = SupervisorConfig.model_validate(
+        {"classify": {**SIDES}, "commit": {"prefer": "left", "free_margin": 0.09}}
+    )
+    opened = {"left": 4.0, "right": 4.5}  # both within tie_s: the memory says T
+    s_corner = rd(3.1, 3.3, 3.5, 3.7, 4.2)  # right clearly farther (-0.11): an S's corner
+    assert choose_direction(5.0, opened, None, s_corner, None, cfg) == -1.0
+    t_view = rd(3.0, 3.1, 2.5, 3.2, 3.1)  # about even: a T, prefer decides
+    assert choose_direction(5.0, opened, None, t_view, None, cfg) == 1.0
