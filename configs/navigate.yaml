@@ -21,7 +21,8 @@
 # seen. At a T the branch is supervisor.commit.prefer (set it with platform.world.turn).
 # Against the failures measured in docs/robustness.md: a rise while the measured heading
 # changes is not an opening (commit.rise_max_turn_rad), a completed turn is not carried
-# into the next corner (commit.continue_max_rad), a manoeuvre ends only after two
+# into the next corner (commit.continue_max_rad), a T read by the memory gives way to
+# clearly more room on one side (commit.free_margin), a manoeuvre ends only after two
 # "corridor again" windows (commit.exit_windows) and turns at no more than 0.3 m/s
 # (commit.speed: the skid-steer body barely turns at 1 m/s), a one-sided class needs
 # three windows in a row (classify.wall_windows) and the single-wall set point is
