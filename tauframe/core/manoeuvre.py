@@ -16,7 +16,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tauframe.core.types import Motion
+from tauframe.config.settings import SupervisorConfig
+from tauframe.core.classify import History, open_side, usable
+from tauframe.core.types import Motion, Readings
 
 
 def wrap(a: float) -> float:
@@ -81,3 +83,46 @@ class Recovery:
         if heading is not None and self.h0 is not None:
             return abs(heading - self.h0)
         return rate * (t - self.t0)
+
+
+def choose_direction(
+    t: float,
+    opened: dict[str, float],
+    ended: tuple[float, float, float | None] | None,
+    readings: Readings,
+    hist: History | None,
+    config: SupervisorConfig,
+) -> float:
+    """A new manoeuvre's direction, +1 left or -1 right, in order: the last
+    manoeuvre's, if it ended within ``continue_s`` having turned less than
+    ``continue_max_rad`` (a corner taken in two goes, not the next corner of an S);
+    a side whose wall was seen to end (``opened``: side -> when) within ``memory_s``,
+    both within ``tie_s`` of each other a T (``prefer``), else the latest; else
+    ``open_side`` of the readings."""
+    c = config.commit
+    recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
+    if ended is not None and t - ended[0] <= c.continue_s:
+        short = c.continue_max_rad is None or ended[2] is None or ended[2] < c.continue_max_rad
+        if short:
+            return ended[1]  # the last turn, stopped short: carry on the same way
+    if len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
+        # both ended: a T, the setting's, unless the taus clearly show more room on
+        # one side (an S's next corner, whose two rises came close together)
+        score = free_score(readings, config)
+        if c.free_margin is not None and abs(score) >= c.free_margin:
+            return 1.0 if score > 0 else -1.0
+        return 1.0 if c.prefer == "left" else -1.0
+    if recent:  # one wall ended (the latest): an L's open side
+        return 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
+    return open_side(readings, config.classify, hist, c.prefer)
+
+
+def free_score(readings: Readings, config: SupervisorConfig) -> float:
+    """sum(left - right) / sum(left + right) over the mirrored pairs that both have a
+    tau: positive, more room on the left. 0 without such a pair."""
+    score = total = 0.0
+    for ln, rn in zip(config.classify.left or [], config.classify.right or [], strict=False):
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is not None and rv is not None:
+            score, total = score + lv - rv, total + lv + rv
+    return score / total if total > 0.0 else 0.0
