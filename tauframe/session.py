@@ -121,10 +121,7 @@ def stage_of(exc: BaseException, pipeline: Pipeline) -> str | None:
     """The stage an exception came from: the innermost frame of its traceback that is
     a method of a registered stage class or in the module defining one, as
     ``<kind> '<name>' of <distribution> <version> (plugin '<plugin>')``."""
-    registry = getattr(pipeline, "registry", None)
-    if registry is None:
-        return None
-    infos = list(registry)
+    infos = list(pipeline.registry)
     found = None
     tb = exc.__traceback__
     while tb is not None:

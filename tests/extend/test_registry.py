@@ -204,3 +204,15 @@ def test_registry_build_makes_the_stage_a_section_names(registry: Registry) -> N
     assert detector.config == config.detector
     with pytest.raises(KeyError, match="unknown rois 'orb'"):
         registry.build("rois", config.detector)
+
+
+def test_public_api_all_lists_every_lazy_export_and_each_resolves() -> None:
+    """`tauframe.__all__`, the lazy export table and the names a type checker sees are
+    three spellings of one list: they must agree, and every name must import."""
+    import tauframe
+
+    exports = set(tauframe._EXPORTS)
+    assert set(tauframe.__all__) == exports | {"__version__", "testing"}
+    for name in sorted(exports):
+        assert getattr(tauframe, name) is not None, name
+    assert tauframe.testing.check_stage is not None
