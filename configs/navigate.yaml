@@ -56,13 +56,15 @@ controllers:
   wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
-  sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5}
+  sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5,
+              window: median, min_fraction: 0.5}
   classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3}
   commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, speed: 0.3,
            free_margin: 0.09}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
+  unseen_speed: 0.5  # no faster while a side has no reading, or before the first decision
   rules:
     - {when: corridor, use: balance}
     - {when: turn, use: corner}

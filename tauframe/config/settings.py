@@ -127,6 +127,16 @@ class SenseAct(Strict):
         0.75, gt=0.0, le=1.0, description="fraction of u x act_s that ends an act phase"
     )
     max_act_s: float = Field(1.5, gt=0.0, description="longest act phase (act_until: heading)")
+    window: Literal["mean", "median"] = Field(
+        "mean", description="how a ROI's frame values are combined over the sense window"
+    )
+    min_fraction: float = Field(
+        0.0,
+        ge=0.0,
+        le=1.0,
+        description="a ROI's window value needs a reading in at least this fraction of"
+        " the window's frames (fewer: no reading; one frame's reading is mostly noise)",
+    )
 
     @model_validator(mode="after")
     def _act_bounds(self) -> SenseAct:
@@ -227,6 +237,12 @@ class SupervisorConfig(Strict):
         None,
         gt=0.0,
         description="speed limit: reach the nearest point last seen in no less than this",
+    )
+    unseen_speed: float | None = Field(
+        None,
+        ge=0.0,
+        description="speed limit while a side (or the whole view) has no reading, and"
+        " before the first decision: what is not seen is not known to be free",
     )
 
     @field_validator("blind", mode="before")

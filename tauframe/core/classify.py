@@ -211,10 +211,23 @@ def open_side(
     has_left = any(usable(readings, n) is not None for n in cfg.left or [])
     has_right = any(usable(readings, n) is not None for n in cfg.right or [])
     if has_left != has_right:
+        names = (cfg.left if has_left else cfg.right) or []
+        seen = [v for n in names if (v := usable(readings, n)) is not None]
+        centre = usable(readings, cfg.centre)
+        if centre is not None and seen and min(seen) >= SEEN_FARTHER * centre:
+            # the seen side reads farther than what is ahead: the heading points at a
+            # near surface that recedes towards that side (a robot yawed at a wall whose
+            # texture shows nothing); along a corridor or into an L the sides always read
+            # nearer than the centre, so the empty side is the opening only then
+            return 1.0 if has_left else -1.0
         return -1.0 if has_left else 1.0
     if total > 0.0 and score != 0.0:
         return 1.0 if score > 0 else -1.0
     return 1.0 if prefer == "left" else -1.0
+
+
+#: open_side: the seen side reads at least this many times the centre's tau
+SEEN_FARTHER = 1.5
 
 
 def free_distance(readings: Readings, cfg: Classify, speed: float) -> float:
@@ -229,16 +242,26 @@ def free_distance(readings: Readings, cfg: Classify, speed: float) -> float:
     return min(taus) * speed if taus else math.inf
 
 
-def average_readings(window: Sequence[Readings]) -> dict[str, RoiReading]:
-    """Per ROI: mean of the usable values over the window (None if there were none),
-    and the mean feature count."""
+def average_readings(
+    window: Sequence[Readings], statistic: str = "mean", min_fraction: float = 0.0
+) -> dict[str, RoiReading]:
+    """Per ROI: the mean (or median) of the usable values over the window, None if
+    fewer than ``min_fraction`` of the window's frames had one (a value seen in one
+    frame of six is, on a sparse view, mostly a few noisy tracks near the focus of
+    expansion), and the mean feature count."""
     names: dict[str, None] = {}
     for readings in window:
         names.update(dict.fromkeys(readings))
     out: dict[str, RoiReading] = {}
     for name in names:
-        values = [v for r in window if (v := usable(r, name)) is not None]
+        values = sorted(v for r in window if (v := usable(r, name)) is not None)
         counts = [r[name].count for r in window if name in r]
-        value = sum(values) / len(values) if values else None
+        value: float | None = None
+        if values and len(values) >= min_fraction * len(window):
+            if statistic == "median":
+                mid = len(values) // 2
+                value = values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
+            else:
+                value = sum(values) / len(values)
         out[name] = RoiReading(name, value, round(sum(counts) / max(len(counts), 1)))
     return out

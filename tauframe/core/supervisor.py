@@ -77,7 +77,9 @@ class Supervisor:
         self._u = 0.0  # and its turn rate
         self._t_prev: float | None = None
         self._travel = 0.0  # metres commanded since the last readings that were not blind
-        self._v_cap = math.inf  # headway_s: the speed limit of the last decision
+        # headway_s / unseen_speed: the speed limit of the last decision; before the
+        # first one nothing has been seen, so unseen_speed holds
+        self._v_cap = math.inf if config.unseen_speed is None else config.unseen_speed
         self.heading = HeadingTracker()
         self.manoeuvre: Manoeuvre | None = None
         self.recovery: Recovery | None = None
@@ -238,7 +240,9 @@ class Supervisor:
             return Decision(Command(v, 0.0, dry.law, phase), env)
         if self._held is None or cycle != self._decided_cycle:
             window = self._window if self._window_cycle == cycle and self._window else [readings]
-            self._held = self.decide(t, average_readings(window), phase)
+            sa = self.config.sense_act
+            avg = average_readings(window, sa.window, sa.min_fraction)
+            self._held = self.decide(t, avg, phase)
             self._decided_cycle, self._window = cycle, []
             target = self._held.command.u * self.config.sense_act.act_s
             self._act = (t, self.heading.value, target)
@@ -302,13 +306,23 @@ class Supervisor:
     def _governed(self, cmd: Command, readings: Readings) -> Command:
         """``headway_s``: no faster than reaches the nearest point seen in that time
         (tau x the speed it was sensed at is its distance along the heading), so a
-        window sensed slowly cannot send the robot at full speed into what it saw."""
+        window sensed slowly cannot send the robot at full speed into what it saw.
+        ``unseen_speed``: no faster than that while a side has no reading — a wall
+        whose texture gives no features is still a wall, and a robot yawed towards it
+        has only the other side to correct with."""
+        cap = math.inf
         h = self.config.headway_s
-        if h is None:
-            return cmd
         taus = [v for n in readings if (v := usable(readings, n)) is not None]
-        self._v_cap = min(taus) * self._last_v / h if taus and self._last_v > 0 else math.inf
-        return Command(min(cmd.v, self._v_cap), cmd.u, cmd.law, cmd.phase)
+        if h is not None and taus and self._last_v > 0:
+            cap = min(taus) * self._last_v / h
+        slow = self.config.unseen_speed
+        if slow is not None:
+            cl = self.config.classify
+            sides = (cl.left or [], cl.right or [])
+            if not all(any(usable(readings, n) is not None for n in side) for side in sides):
+                cap = min(cap, slow)
+        self._v_cap = cap
+        return Command(min(cmd.v, cap), cmd.u, cmd.law, cmd.phase)
 
     def _at_rest(self) -> bool:
         """Whether the readings were sensed turning in place: tau needs translation,

@@ -1,0 +1,48 @@
+"""Sparse views (issue 12, the suite's posters and realistic walls): a window value
+seen in too few frames, a side with no reading, and a robot yawed at a wall that
+shows no features."""
+
+from __future__ import annotations
+
+from core.test_manoeuvre import CORRIDOR, SIDES, rd, supervisor
+
+from tauframe.config.settings import Classify
+from tauframe.core.classify import average_readings, open_side
+from tauframe.core.types import Command
+
+
+def test_average_readings_min_fraction_drops_a_value_seen_in_one_frame() -> None:
+    one = rd(None, None, 2.3, None, None)
+    none = rd(None, None, None, None, None)
+    window = [none, one, none, none]
+    assert average_readings(window)["c"].value == 2.3  # the old mean: one frame decides
+    assert average_readings(window, "mean", 0.5)["c"].value is None
+    assert average_readings([one, one, none, none], "mean", 0.5)["c"].value == 2.3
+
+
+def test_average_readings_median_ignores_one_outlier() -> None:
+    window = [rd(None, None, v, None, None) for v in (5.0, 5.2, 0.4, 5.1)]
+    assert abs(average_readings(window)["c"].value - 3.925) < 1e-9  # type: ignore[operator]
+    assert average_readings(window, "median")["c"].value == 5.05
+
+
+def test_open_side_towards_a_seen_side_that_reads_farther_than_ahead() -> None:
+    cfg = Classify.model_validate({**SIDES})
+    # yawed at a featureless left wall: the centre sees it near, the right is far
+    yawed = rd(None, None, 2.2, 4.1, 8.6)
+    assert open_side(yawed, cfg, None) == -1.0
+    # an L to the left: the right wall nearer than the wall ahead, the left empty
+    l_left = rd(None, None, 3.5, 2.9, 2.4)
+    assert open_side(l_left, cfg, None) == 1.0
+    # no centre reading: the empty side, as before
+    assert open_side(rd(None, None, None, 4.1, 8.6), cfg, None) == 1.0
+
+
+def test_unseen_speed_caps_a_one_sided_view_and_the_start() -> None:
+    sup = supervisor(unseen_speed=0.5)
+    assert sup._v_cap == 0.5  # nothing seen yet
+    both = sup._governed(Command(1.0, 0.0, "balance", "act"), CORRIDOR)
+    assert both.v == 1.0
+    one = sup._governed(Command(1.0, 0.0, "balance", "act"), rd(None, None, None, 4.8, 3.0))
+    assert one.v == 0.5
+    assert supervisor()._v_cap == float("inf")  # off by default
