@@ -39,6 +39,17 @@ class MagnitudeConfig(CentreConfig):
     min_flow_px_s: float = Field(1e-6, ge=0.0, description="slower features are dropped")
 
 
+def field(
+    flow: Flow, tau: FloatArray, r: FloatArray, v: FloatArray, ok: BoolArray, agree: BoolArray
+) -> TauField:
+    """The kept features' tau, with their r and (derotated) flow for a region-level ROI
+    estimator; ``n_rejected``: the dropped ones that ``reject_deg`` rejected
+    (inconsistent with the ego-motion), whatever else was wrong with them."""
+    return TauField(
+        flow.ids[ok], flow.points[ok], tau[ok], int((~ok).sum()), int((~agree).sum()), r[ok], v[ok]
+    )
+
+
 def keep(tau: FloatArray, speed: FloatArray, min_speed: float) -> BoolArray:
     """Finite tau of features faster than ``min_speed``; the rest (zero flow gives an
     infinite tau, r = 0 a tau of 0 that would read as an imminent collision) must
@@ -58,8 +69,9 @@ class MagnitudeTau(Centred):
         speed = np.hypot(v[:, 0], v[:, 1])
         with np.errstate(divide="ignore", invalid="ignore"):
             tau = np.hypot(r[:, 0], r[:, 1]) / speed
-        ok = keep(tau, speed, c.min_flow_px_s) & consistent(r, v, flow.dt, c.reject_deg)
-        return TauField(flow.ids[ok], flow.points[ok], tau[ok], int((~ok).sum()))
+        agree = consistent(r, v, flow.dt, c.reject_deg)
+        ok = keep(tau, speed, c.min_flow_px_s) & agree
+        return field(flow, tau, r, v, ok, agree)
 
 
 @hookimpl

@@ -30,7 +30,7 @@ from tauframe.core.types import BoolArray, CameraModel, FloatArray, Flow, TauFie
 from tauframe.extend.hookspecs import Register, hookimpl
 
 from .foe import CentreConfig, Centred, consistent
-from .magnitude import keep
+from .magnitude import field, keep
 
 
 class RadialConfig(CentreConfig):
@@ -67,12 +67,13 @@ class RadialTau(Centred):
         with np.errstate(divide="ignore", invalid="ignore"):
             tau = rr / rv
             radial_speed = np.abs(rv) / np.sqrt(rr)
-        ok = keep(tau, radial_speed, c.min_flow_px_s) & consistent(r, v, flow.dt, c.reject_deg)
+        agree = consistent(r, v, flow.dt, c.reject_deg)
+        ok = keep(tau, radial_speed, c.min_flow_px_s) & agree
         if c.min_snr > 0 and len(flow):
             ok &= significant(r, v, rr, rv, c.min_snr)
         if c.negative == "drop":
             ok &= tau > 0
-        return TauField(flow.ids[ok], flow.points[ok], tau[ok], int((~ok).sum()))
+        return field(flow, tau, r, v, ok, agree)
 
 
 def significant(

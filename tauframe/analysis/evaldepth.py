@@ -79,7 +79,7 @@ def evaluate_recording(
     readings: dict[str, list[float | None]] = {}
     value_ratios: dict[str, list[float]] = {}
     motion: list[dict[str, Any]] = []
-    n = n_tau = n_dropped = 0
+    n = n_tau = n_dropped = n_rejected = 0
     previous_t: float | None = None
     with platform:
         for frame in platform.frames():
@@ -98,6 +98,7 @@ def evaluate_recording(
             field = tau.estimate(flow, frame.camera, frame.omega)
             n_tau += len(field)
             n_dropped += field.n_dropped
+            n_rejected += field.n_rejected
             got = read_rois(field, regions, stats)
             for name, r in got.items():
                 readings[name].append(r.value)
@@ -146,10 +147,12 @@ def evaluate_recording(
         "frames": n,
         "truth": "depth" if ratios else "none (no forward motion or no depth)",
         "tau": c.tau.model_dump(mode="json"),
+        "rois": c.rois.model_dump(mode="json"),
         **ratio_stats(all_ratios),
         "n_tau": n_tau,
         "n_no_truth": n_tau - len(all_ratios),
         "n_dropped": n_dropped,
+        "n_rejected": n_rejected,
         "no_approach_s": no_approach_s,
         "no_approach": _r(quiet_total / total) if total else None,
         "speed_m_per_frame": motion[0]["forward_m"] if motion else None,

@@ -13,9 +13,10 @@ Where poses (given or estimated by PnP) are known, the angular velocity between
 frames is passed to the estimator, so ``--set tau.derotate=true`` evaluates
 derotation with it.
 
-With ``poses.txt`` a second, independent truth is reported first
-(``independent``: the evaluator's own corners, :mod:`tauframe.analysis.truthpoints`);
-the truth from the scored tracks stays as the labelled second number. A TUM RGB-D
+With ``poses.txt`` the figure (the report's top level, ``truth: corners``) is a
+truth independent of the scored tracks: the evaluator's own corners
+(:mod:`tauframe.analysis.truthpoints`); the truth triangulated from the scored
+tracks stays only as the labelled second number, ``self_consistent``. A TUM RGB-D
 or EuRoC folder is evaluated through the replay platform instead, against its
 depth maps (:mod:`tauframe.analysis.evaldepth`).
 """
@@ -35,7 +36,7 @@ from tauframe.analysis.groundtruth import GroundTruth, RecordedSequence, load_se
 from tauframe.analysis.truthpoints import CornerTruth
 from tauframe.config.settings import PipelineConfig, RoiStatistics, StageConfig
 from tauframe.core.geometry import angular_velocity, forward_speed
-from tauframe.core.roistats import read_rois
+from tauframe.core.roistats import plain, read_rois
 from tauframe.core.stages import STAGE_KINDS, RoiLayout, TauEstimator
 from tauframe.core.tracker import Tracker
 from tauframe.core.types import FloatArray, Frame, Roi, TauField
@@ -60,7 +61,15 @@ def perception_config(
         data.setdefault(section, {"type": DEFAULTS[section]})
     data.setdefault("platform", {"type": "replay", "path": str(path)})
     source = config or "eval-tau"
-    return validate(apply_overrides(data, sets, source), registry, source)
+    found = validate(apply_overrides(data, sets, source), registry, source)
+    names = [r.name for r in registry.build("rois", found.rois).regions(640, 480)]
+    rois: RoiStatistics = found.rois
+    for roi in sorted(set(rois.estimator_rois or ()) - set(names)):
+        raise UserError(
+            f"{source}: rois.estimator_rois: ROI {roi!r} is not in the layout"
+            f" (ROIs: {', '.join(names)})"
+        )
+    return found
 
 
 def ratio_stats(ratios: FloatArray) -> dict[str, Any]:
@@ -109,7 +118,7 @@ def evaluate(
     where: list[FloatArray] = []
     value_ratios: dict[str, list[float]] = {r.name: [] for r in regions}
     motion: list[dict[str, Any]] = []
-    n_dropped = n_tau = 0
+    n_dropped = n_rejected = n_tau = 0
     n = len(seq.files) if max_frames is None else min(max_frames, len(seq.files))
     for k in range(n):
         frame = Frame(k, float(seq.times[k]), _image(seq, k), seq.camera)
@@ -130,6 +139,7 @@ def evaluate(
         motion.append({"frame": k, "forward_m": _r(v * dt), "rotation_deg": _r(rotation, 3)})
         field = tau.estimate(flow, seq.camera, omega)
         n_dropped += field.n_dropped
+        n_rejected += field.n_rejected
         n_tau += len(field)
         if v <= 1e-6 or not len(field):
             continue
@@ -162,19 +172,33 @@ def evaluate(
             "value_frames": len(vr),
         }
     first = motion[0]["forward_m"] if motion else None
-    return {
+    common = {
         "path": str(seq.path),
         "frames": n,
-        "truth": truth.source + ("+depth" if seq.depth0 is not None else ""),
         "tau": c.tau.model_dump(mode="json"),
-        **ratio_stats(ratios),
+        "rois": c.rois.model_dump(mode="json"),
         "n_tau": n_tau,
-        "n_no_truth": n_tau - len(ratios),
         "n_dropped": n_dropped,
+        "n_rejected": n_rejected,
         "speed_m_per_frame": speed if speed is not None else first,
         "motion": motion,
+    }
+    from_tracks = {
+        "truth": truth.source + ("+depth" if seq.depth0 is not None else ""),
+        **ratio_stats(ratios),
+        "n_no_truth": n_tau - len(ratios),
         "per_roi": per_roi,
-        **({"independent": ind.report(regions)} if corners is not None else {}),
+    }
+    if corners is None:  # depth (disparity) or an assumed speed: the one truth there is
+        return {**common, **from_tracks}
+    primary = ind.report(regions)
+    # the independent truth is the figure; the truth triangulated from the scored
+    # tracks stays only as the labelled second number
+    return {
+        **common,
+        **primary,
+        "n_no_truth": n_tau - primary["n"],
+        "self_consistent": from_tracks,
     }
 
 
@@ -239,10 +263,11 @@ def _roi_values(
     out: dict[str, list[float]],
 ) -> None:
     """Per ROI, the ROI statistic of the estimates over that of the truth, on the same
-    features (those with a truth)."""
-    ids, pts = field.ids[ok], field.points[ok]
-    got = read_rois(TauField(ids, pts, field.tau[ok]), regions, stats)
-    want = read_rois(TauField(ids, pts, tt[ok]), regions, stats)
+    features (those with a truth). The truth is always the plain statistic of the true
+    taus: a region-level estimator (``rois.estimator``) is scored against the ROI's
+    true tau, not against its own definition applied to the truth."""
+    got = read_rois(field.subset(ok), regions, stats)
+    want = read_rois(field.subset(ok, tt[ok]), regions, plain(stats))
     for name, reading in got.items():
         ref = want[name].value
         if reading.value is not None and ref is not None and ref > 0:
@@ -304,25 +329,32 @@ def eval_tau_command(path: Path, opts: EvalOptions, as_json: bool = False) -> in
 
 
 def print_report(report: dict[str, Any]) -> None:
-    """The independent truth's table first where there is one (poses: the evaluator's
-    own corners), then the truth from the scored tracks, labelled as such."""
+    """The primary truth's table (with poses: the evaluator's own corners, independent
+    of the scored tracks), then, where there is one, the self-consistent truth from the
+    scored tracks as the labelled second number."""
     from rich.console import Console
 
     tau = report["tau"]
     title = f"eval-tau {report['path']}  (tau: {tau.get('type')}"
     title += f", derotate={tau.get('derotate')}"
     console = Console()
-    if "independent" in report:
+    second = report.get("self_consistent")
+    if second is not None:
+        console.print(_table(f"{title}, truth: the evaluator's own corners)", report))
         console.print(
-            _table(f"{title}, truth: the evaluator's own corners)", report["independent"])
+            _table(
+                f"{title}, second number, self-consistent: truth triangulated from the"
+                f" scored tracks ({second['truth']}))",
+                second,
+            )
         )
-        title += ", second number: truth triangulated from the scored tracks"
-    console.print(_table(f"{title}, truth: {report['truth']})", report))
+    else:
+        console.print(_table(f"{title}, truth: {report['truth']})", report))
     speed = report["speed_m_per_frame"]
     console.print(
         f"frames {report['frames']}, tau values {report['n_tau']} ({report['n_no_truth']} without"
-        f" truth, {report['n_dropped']} dropped by the estimator), forward motion"
-        f" {speed} m/frame from frame 0 to 1"
+        f" truth, {report['n_dropped']} dropped by the estimator, {report['n_rejected']} of"
+        f" them as ego-motion outliers), forward motion {speed} m/frame from frame 0 to 1"
     )
 
 

@@ -46,6 +46,20 @@ class RoiStatistics(Strict):
     statistic: Literal["trimmed_mean", "median", "mean"] = "trimmed_mean"
     trim: float = Field(0.15, ge=0.0, lt=0.5, description="fraction cut from each end")
     min_count: int = Field(10, ge=1, description="fewer features than this: no value")
+    estimator: Literal["statistic", "divergence", "radius_weighted", "flow_weighted"] = Field(
+        "statistic",
+        description="statistic: of the features' tau; divergence: 2 / div of a robust affine"
+        " fit to the region's flow; *_weighted: the statistic weighted by |r| or flow speed",
+    )
+    estimator_rois: tuple[str, ...] | None = Field(
+        None, description="the ROIs that use `estimator` (the rest: statistic); None: all"
+    )
+
+    def estimator_for(self, roi: str) -> str:
+        """The estimator of ROI ``roi``: ``estimator`` if it is one of ``estimator_rois``."""
+        if self.estimator_rois is None or roi in self.estimator_rois:
+            return self.estimator
+        return "statistic"
 
 
 class Budget(Strict):

@@ -59,7 +59,11 @@ def sides_of(regions: list[Roi], width: int) -> tuple[list[str], list[str], str 
 
 
 def check_references(
-    sup: SupervisorConfig, layout: RoiLayout, controllers: Mapping[str, Controller], source: str
+    sup: SupervisorConfig,
+    layout: RoiLayout,
+    controllers: Mapping[str, Controller],
+    source: str,
+    estimator_rois: tuple[str, ...] | None = None,
 ) -> SupervisorConfig:
     """Cross-section references, which no single section's model can check; returns the
     supervisor config with the classifier's ROI sides filled in from the layout."""
@@ -85,6 +89,11 @@ def check_references(
                 f"{source}: supervisor.rules.{i}.use: no controller named {rule.use!r}"
                 f" (controllers: {', '.join(controllers)})"
             )
+    for roi in sorted(set(estimator_rois or ()) - set(names)):
+        problems.append(
+            f"{source}: rois.estimator_rois: ROI {roi!r} is not in the layout"
+            f" (ROIs: {', '.join(names)})"
+        )
     cl = sup.classify
     for field in ("left", "right", "centre"):
         value = getattr(cl, field)
@@ -134,7 +143,9 @@ class Pipeline:
             name: registry.build("controller", cc) for name, cc in c.controllers.items()
         }
         self._source = source
-        supervisor_cfg = check_references(c.supervisor, self.layout, self.controllers, source)
+        supervisor_cfg = check_references(
+            c.supervisor, self.layout, self.controllers, source, c.rois.estimator_rois
+        )
         self.supervisor = Supervisor(supervisor_cfg, self.controllers)
         self.tau: TauEstimator = registry.build("tau", c.tau)
         self.stats: RoiStatistics = c.rois
@@ -159,7 +170,7 @@ class Pipeline:
         """The cross-section checks of a full build, without opening the platform."""
         layout = registry.build("rois", config.rois)
         ctrls = {n: registry.build("controller", cc) for n, cc in config.controllers.items()}
-        check_references(config.supervisor, layout, ctrls, source)
+        check_references(config.supervisor, layout, ctrls, source, config.rois.estimator_rois)
         # a platform may check what its config names (a world file) without opening
         # anything: an optional classmethod ``check(config)`` raising a UserError
         check = getattr(registry.get("platform", config.platform.type).cls, "check", None)

@@ -207,15 +207,34 @@ class Flow:
 
 @dataclass(frozen=True)
 class TauField:
-    """Per-feature time-to-transit in seconds; ``n_dropped`` counts non-finite values."""
+    """Per-feature time-to-transit in seconds; ``n_dropped`` counts the features the
+    estimator dropped for any reason, ``n_rejected`` how many of those it dropped as
+    inconsistent with the ego-motion (``reject_deg``), so n_rejected <= n_dropped.
+
+    ``r`` and ``flow`` (optional; None from an estimator that does not give them) are
+    the kept features' position about the tau centre (px) and their (derotated) flow
+    (px/s): what a region-level ROI estimator (``rois.estimator: divergence``, a
+    weighted statistic) needs beyond the per-feature tau.
+    """
 
     ids: IntArray
     points: FloatArray
     tau: FloatArray
     n_dropped: int = 0
+    n_rejected: int = 0
+    r: FloatArray | None = None
+    flow: FloatArray | None = None
 
     def __len__(self) -> int:
         return int(self.ids.shape[0])
+
+    def subset(self, keep: BoolArray, tau: FloatArray | None = None) -> TauField:
+        """The features where ``keep`` (with ``tau`` replacing their tau if given), their
+        r and flow with them; counts are not carried over."""
+        r = None if self.r is None else self.r[keep]
+        flow = None if self.flow is None else self.flow[keep]
+        t = self.tau[keep] if tau is None else tau
+        return TauField(self.ids[keep], self.points[keep], t, 0, 0, r, flow)
 
 
 @dataclass(frozen=True)

@@ -165,6 +165,7 @@ class RunLog:
             "n_flow": str(len(r.flow)),
             "n_tau": str(len(r.tau)),
             "n_dropped": str(r.tau.n_dropped),
+            "n_rejected": str(r.tau.n_rejected),
             "redetected": str(int(r.redetected)),
             "phase": cmd.phase,
             "env": r.decision.env,

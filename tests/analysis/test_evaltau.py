@@ -48,12 +48,17 @@ def eval_tau(capsys: pytest.CaptureFixture[str], *args: str) -> dict[str, Any]:
 
 def test_evaltau_poses_folder_straight(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     write_sequence(tmp_path, PlaneScene(fps=10, z0=8.0, v=1.0), 8, poses=True, depth=False)
-    r = eval_tau(capsys, str(tmp_path))
-    assert r["truth"] == "poses" and r["frames"] == 8
+    report = eval_tau(capsys, str(tmp_path))
+    # with poses the figure is the independent truth; the tracks' own is second
+    assert report["truth"] == "corners" and abs(report["median_ratio"] - 1) < 0.05
+    assert report["n_no_truth"] == report["n_tau"] - report["n"]
+    r = report["self_consistent"]
+    assert r["truth"] == "poses" and report["frames"] == 8
     assert r["n"] > 1000 and abs(r["median_ratio"] - 1) < 0.03
-    assert r["speed_m_per_frame"] == pytest.approx(0.1, rel=1e-6)
-    assert set(r["per_roi"]) == {"fl", "l", "c", "r", "fr"}
+    assert report["speed_m_per_frame"] == pytest.approx(0.1, rel=1e-6)
+    assert set(r["per_roi"]) == {"fl", "l", "c", "r", "fr"} == set(report["per_roi"])
     assert sum(s["n"] for s in r["per_roi"].values()) <= r["n"]
+    assert "self_consistent" not in r and report["n_rejected"] == 0
 
 
 def test_evaltau_poses_folder_turning_needs_derotation(
@@ -62,8 +67,8 @@ def test_evaltau_poses_folder_turning_needs_derotation(
     write_sequence(tmp_path, PlaneScene(fps=10, z0=8.0, v=1.0, yaw_rate=0.3), 8, True, False)
     raw = eval_tau(capsys, str(tmp_path))
     derotated = eval_tau(capsys, str(tmp_path), "--set", "tau.derotate=true")
-    assert raw["median_ratio"] < 0.5
-    assert abs(derotated["median_ratio"] - 1) < 0.05
+    assert raw["self_consistent"]["median_ratio"] < 0.5
+    assert abs(derotated["self_consistent"]["median_ratio"] - 1) < 0.05
     assert derotated["motion"][0]["rotation_deg"] == pytest.approx(np.degrees(0.03), rel=1e-3)
 
 
@@ -106,6 +111,11 @@ def write_images(folder: Path, n: int = 3) -> None:
         ("poses", ["--camera", "500,500,32,24", "--views", "1"], r"--views: at least 2"),
         ("poses", ["--camera", "500,500,32,24", "--set", "tau.form=back"], r"tau\.form"),
         ("short", ["--camera", "500,500,32,24"], r"poses\.txt: 2 entries for 3 images"),
+        (
+            "poses",
+            ["--camera", "500,500,32,24", "--set", "rois.estimator_rois=[zz]"],
+            r"rois\.estimator_rois: ROI 'zz' is not in the layout",
+        ),
     ],
 )
 def test_evaltau_errors_are_one_line(
@@ -204,7 +214,12 @@ def test_evaltau_kitti_turn_derotation_fixes_tau(shared_data: Path) -> None:
     raw = cached(path)
     derotated = cached(path, "--set", "tau.derotate=true")
     assert raw["median_ratio"] < 0.3  # rotational flow dominates
-    assert 0.8 <= derotated["median_ratio"] <= 1.2 and derotated["n"] > 10000
+    # the figure: the independent truth (the evaluator's corners); then the tracks' own
+    assert derotated["truth"] == "corners" and derotated["n"] > 5000
+    assert 0.8 <= derotated["median_ratio"] <= 1.2
     assert all(0.8 <= s["median_ratio"] <= 1.2 for s in derotated["per_roi"].values())
+    second = derotated["self_consistent"]
+    assert 0.8 <= second["median_ratio"] <= 1.2 and second["n"] > 10000
+    assert all(0.8 <= s["median_ratio"] <= 1.2 for s in second["per_roi"].values())
     radial = cached(path, "--set", "tau.derotate=true", "--set", "tau.type=radial")
     assert 0.8 <= radial["median_ratio"] <= 1.2

@@ -63,9 +63,9 @@ def test_evaltau_reports_the_independent_truth_with_poses(
     (tmp_path / "poses.txt").write_text("\n".join(lines) + "\n")
     assert main(["eval-tau", str(tmp_path), "--json"]) == 0
     r: dict[str, Any] = json.loads(capsys.readouterr().out)
-    ind = r["independent"]
-    assert ind["truth"] == "corners" and ind["n"] > 500
-    assert abs(ind["median_ratio"] - 1) < 0.05 and abs(r["median_ratio"] - 1) < 0.05
+    ind, second = r, r["self_consistent"]  # the independent truth is the figure
+    assert ind["truth"] == "corners" and ind["n"] > 500 and second["truth"] == "poses"
+    assert abs(ind["median_ratio"] - 1) < 0.05 and abs(second["median_ratio"] - 1) < 0.05
     values = [s["value_ratio"] for s in ind["per_roi"].values() if s["value_ratio"] is not None]
     assert len(values) == 5 and all(0.9 <= v <= 1.1 for v in values)
     assert main(["eval-tau", str(tmp_path)]) == 0  # the table: both truths, labelled

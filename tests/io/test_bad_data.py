@@ -87,6 +87,18 @@ BAD_CONFIGS: dict[str, tuple[str | bytes, int | None, str, str]] = {
         "controllers.main",
         "ROI 'zz' is not in the layout",
     ),
+    "roi estimator names a missing roi": (
+        HEAD + "rois: {type: paper5, estimator: divergence, estimator_rois: [c, zz]}\n",
+        None,
+        "rois.estimator_rois",
+        "ROI 'zz' is not in the layout",
+    ),
+    "unknown roi estimator": (
+        HEAD + "rois: {type: paper5, estimator: curl}\n",
+        3,
+        "rois.estimator",
+        "'divergence'",
+    ),
     "rule names a missing controller": (
         HEAD + "supervisor: {rules: [{when: any, use: nobody}]}\n",
         None,

@@ -68,6 +68,21 @@ def test_runlog_frames_csv_has_a_row_per_frame_and_the_columns(
     assert rows[3]["tau_fl"] != ""
 
 
+def test_runlog_counts_ego_motion_outliers_apart_from_the_other_drops(
+    tmp_path: Path, results: tuple[Any, list[FrameResult]]
+) -> None:
+    """n_rejected (reject_deg's ego-motion outliers) is its own column; n_dropped keeps
+    counting every dropped feature, the rejected ones included."""
+    from dataclasses import replace
+
+    config, frames = results
+    marked = [replace(r, tau=replace(r.tau, n_dropped=9, n_rejected=4)) for r in frames]
+    rows = read_csv(write_run(tmp_path, config, marked) / "frames.csv")
+    assert all(r["n_rejected"] == "4" and r["n_dropped"] == "9" for r in rows)
+    plain_rows = read_csv(write_run(tmp_path / "plain", config, frames) / "frames.csv")
+    assert all(r["n_rejected"] == "0" for r in plain_rows)  # reject_deg off: none
+
+
 def test_runlog_true_tau_is_the_plane_distance_over_speed(
     tmp_path: Path, results: tuple[Any, list[FrameResult]]
 ) -> None:

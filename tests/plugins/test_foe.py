@@ -174,10 +174,11 @@ def test_foe_on_the_kitti_turn_is_closer_than_the_principal_point(shared_data: P
 @pytest.mark.parametrize("kind", ["magnitude", "radial"])
 def test_reject_deg_drops_features_off_the_translational_field(kind: str) -> None:
     """20 % of the features move on their own (random flow): ``reject_deg`` drops
-    them (counted in n_dropped), and with them the features whose tau is far off."""
+    them (counted in n_dropped and, apart, in n_rejected), and with them the features
+    whose tau is far off."""
     flow, tau_true = scene_flow((30.0, 10.0), noise_px=0.05, outliers=0.2, seed=3)
     truth = dict(zip(flow.ids.tolist(), tau_true, strict=True))
-    spread, dropped = {}, {}
+    spread, dropped, rejected = {}, {}, {}
     for reject in (None, 15.0):
         if kind == "magnitude":
             est: MagnitudeTau | RadialTau = MagnitudeTau(
@@ -189,6 +190,10 @@ def test_reject_deg_drops_features_off_the_translational_field(kind: str) -> Non
         ratio = field.tau / np.array([truth[i] for i in field.ids.tolist()])
         spread[reject] = float(np.mean(np.abs(ratio - 1) > 0.25))  # far off
         dropped[reject] = field.n_dropped
+        rejected[reject] = field.n_rejected
     # radial drops the outliers that move towards the centre already (negative tau)
     assert dropped[15.0] - dropped[None] > 20
+    # counted apart too (frames.csv's n_rejected), a part of n_dropped
+    assert rejected[None] == 0 and dropped[15.0] - dropped[None] <= rejected[15.0]
+    assert rejected[15.0] <= dropped[15.0] and rejected[15.0] > 0.15 * len(flow)
     assert spread[15.0] < 0.05 < 0.1 < spread[None]  # magnitude: 3 % vs 20 %
