@@ -1,6 +1,10 @@
 # Replay of the real KITTI turning sequence in ../shared/data (run from the project
 # root). The sequence turns ~98 degrees, so derotation with the pose-derived angular
 # velocity is on: without it tau is dominated by rotational flow.
+# The centre and the ROI value are the best measured against the independent truths
+# (docs/perception.md, "Which perception configs/replay_kitti.yaml ships"):
+# centre: foe, rois.estimator: divergence | radius_weighted | flow_weighted and the
+# median were compared on kitti_turn_seq and kitti_forward_ch8 and none did better.
 version: 1
 platform:
   type: replay
