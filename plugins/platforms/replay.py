@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from tauframe.config.settings import Intrinsics
-from tauframe.core.geometry import rotation_vector
+from tauframe.core.geometry import rotation_vector, velocity
 from tauframe.core.stages import OpenLoopPlatform
 from tauframe.core.types import (
     CameraModel,
@@ -69,6 +69,9 @@ class ReplayConfig(BaseModel):
     camera: Intrinsics | None = None
     hfov_deg: float = Field(60.0, gt=0, lt=180, description="used without intrinsics")
     omega_from_poses: bool = Field(True, description="angular velocity from poses (EuRoC: gyro)")
+    velocity_from_poses: bool = Field(
+        False, description="the camera's velocity from the poses, as odometry (foe.source)"
+    )
     distortion: list[float] | None = Field(
         None, description="OpenCV k1 k2 p1 p2 [k3]; default: the recording's (EuRoC, TUM)"
     )
@@ -211,8 +214,9 @@ class ReplayPlatform(OpenLoopPlatform):
                     self._bad(got)
                     continue
                 omega, truth = got
+            velocity = self._velocity(previous[0] if previous else None, i, following)
             previous = (i, t)
-            yield Frame(i, t, image, camera, omega=omega, truth=truth)
+            yield Frame(i, t, image, camera, omega=omega, truth=truth, velocity=velocity)
         if camera is None:
             raise DataError(f"platform.path: {self.path}: no readable frame")
 
@@ -237,6 +241,17 @@ class ReplayPlatform(OpenLoopPlatform):
             f"{src}: frame {i}: timestamp {t} is not after frame {previous[0]}'s {previous[1]}"
         )
         return False
+
+    def _velocity(self, previous: int | None, i: int, following: int | None) -> FloatArray | None:
+        """With ``velocity_from_poses``: the mean velocity (camera frame) over the
+        interval the flow spans, as :meth:`_pose_truth` takes its rates."""
+        a, b = (previous, i) if previous is not None else (i, following)
+        if not self.config.velocity_from_poses or self._poses is None or a is None or b is None:
+            return None
+        dt = self._time(b) - self._time(a)
+        if not dt > 0 or not np.isfinite(self._poses[[a, b]]).all():
+            return None
+        return velocity(self._poses[a], self._poses[b], dt)
 
     def _pose_truth(
         self, previous: int | None, i: int, following: int | None

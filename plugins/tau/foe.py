@@ -24,18 +24,24 @@ On kitti_turn_seq (derotated with the poses' angular velocity) this puts the
 centre 8.0 px (median over frames) from the image of the poses' translation
 direction, where the principal point is 11.9 px off (that direction, from ~1 m of
 travel per frame, is itself uncertain by a few pixels).
+
+Where the platform measures the camera's velocity (``Frame.velocity``: odometry,
+visual odometry, a replay's poses), ``source: velocity`` takes its image as the FOE
+(the flow's FOE on frames without one, or where it points sideways or backwards),
+and ``source: velocity_prior`` uses it as the prior of the flow's estimate.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.core.geometry import Centre, Form, centre_point, flow_terms
-from tauframe.core.types import CameraModel, FloatArray, Flow
+from tauframe.core.geometry import Centre, Form, centre_point, flow_terms, image_of_direction
+from tauframe.core.types import CameraModel, FloatArray, Flow, Frame
 
 
 class FoeSettings(BaseModel):
@@ -66,6 +72,19 @@ class FoeSettings(BaseModel):
         0.3, gt=0.0, le=1.0, description="weight of a new frame's FOE (1: no memory)"
     )
     iterations: int = Field(100, ge=1, description="RANSAC hypotheses (seeded: reproducible)")
+    source: Literal["flow", "velocity", "velocity_prior"] = Field(
+        "flow",
+        description="flow: from the flow lines; velocity: the image of the frame's measured"
+        " velocity (odometry), the flow's FOE where it is unknown; velocity_prior: the"
+        " flow's FOE with that image as its prior",
+    )
+    min_forward: float = Field(
+        0.3,
+        gt=0.0,
+        le=1.0,
+        description="use the velocity only when its forward share (v_z / |v|) is at least"
+        " this (a camera moving sideways or backing has no FOE near the image)",
+    )
 
 
 class CentreConfig(BaseModel):
@@ -156,26 +175,49 @@ class FoeCentre:
         self.centre = centre
         self.settings = settings
         self.foe: FloatArray | None = None  # the FOE used for the last frame
+        self.velocity: FloatArray | None = None  # the frame's measured velocity, if given
 
     def terms(
         self, flow: Flow, camera: CameraModel, form: Form, omega: FloatArray | None
     ) -> tuple[FloatArray, FloatArray]:
         """:func:`~tauframe.core.geometry.flow_terms` with ``centre: foe`` too: r from
         the FOE of the (derotated) flow, the principal point as first prior and
-        fallback."""
+        fallback; or (``source``) from the image of the measured velocity."""
         fixed: Centre = "image_centre" if self.centre == "image_centre" else "principal_point"
         r, v = flow_terms(flow, camera, fixed, form, omega)
         if self.centre != "foe" or not len(flow):
             return r, v
         s = self.settings
         pp = centre_point(camera, "principal_point")
+        heading = self.heading(camera, pp)
+        if s.source == "velocity" and heading is not None:
+            self.foe = heading  # measured: no smoothing, no flow needed
+            return r + (pp - heading), v
         prior = pp if self.foe is None else self.foe
+        if s.source == "velocity_prior" and heading is not None:
+            prior = heading
         mid = (flow.points0 + flow.points) / 2.0
         got, found = estimate_foe(mid, v, prior, s, flow.dt or 1.0, float(camera.width), pp)
         if found:
             self.foe = got if self.foe is None else (1 - s.smoothing) * self.foe + s.smoothing * got
+        elif heading is not None:
+            self.foe = heading
         foe = self.foe if self.foe is not None else pp
         return r + (pp - foe), v
+
+    def heading(self, camera: CameraModel, pp: FloatArray) -> FloatArray | None:
+        """The image of the measured velocity, if there is one, it points forward
+        (``min_forward``) and it lies within ``max_offset`` image widths of ``pp``."""
+        vel, s = self.velocity, self.settings
+        if vel is None or not np.isfinite(vel).all():
+            return None
+        speed = float(np.linalg.norm(vel))
+        if speed <= 0 or float(vel[2]) < s.min_forward * speed:
+            return None
+        e = image_of_direction(vel, camera)
+        if e is None or np.linalg.norm(e - pp) > s.max_offset * camera.width:
+            return None
+        return e
 
 
 def consistent(r: FloatArray, v: FloatArray, dt: float, reject_deg: float | None) -> np.ndarray:
@@ -200,9 +242,19 @@ class Centred:
     """What both tau stages share: the config, and r and v from their centre (the
     FOE's state lives here, one per stage and run)."""
 
+    observe: Callable[[Frame], None]  # only where the FOE needs the frame's velocity
+
     def __init__(self, config: CentreConfig) -> None:
         self.config = config
         self.centre = FoeCentre(config.centre, config.foe)
+        if config.centre == "foe" and config.foe.source != "flow":
+            # the pipeline calls observe(frame) only on a stage that has it; a stage
+            # that reads the frame is one the conformance checks treat as such, so
+            # the attribute exists only where the config needs the frame
+            self.observe = self._observe_velocity
+
+    def _observe_velocity(self, frame: Frame) -> None:
+        self.centre.velocity = frame.velocity
 
     def terms(
         self, flow: Flow, camera: CameraModel, omega: FloatArray | None, form: Form

@@ -71,6 +71,7 @@ def evaluate_recording(
         c.supervisor.redetect,
     )
     tau: TauEstimator = registry.build("tau", c.tau)
+    observe = getattr(tau, "observe", None)
     layout: RoiLayout = registry.build("rois", c.rois)
     stats: RoiStatistics = c.rois
     regions: list[Roi] = []
@@ -95,6 +96,8 @@ def evaluate_recording(
             previous_t = frame.t
             if not len(flow) and n == 1:
                 continue
+            if observe is not None:  # a stage that reads the frame (its velocity)
+                observe(frame)
             field = tau.estimate(flow, frame.camera, frame.omega)
             n_tau += len(field)
             n_dropped += field.n_dropped

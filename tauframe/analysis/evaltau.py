@@ -35,7 +35,7 @@ import numpy as np
 from tauframe.analysis.groundtruth import GroundTruth, RecordedSequence, load_sequence
 from tauframe.analysis.truthpoints import CornerTruth
 from tauframe.config.settings import PipelineConfig, RoiStatistics, StageConfig
-from tauframe.core.geometry import angular_velocity, forward_speed
+from tauframe.core.geometry import angular_velocity, forward_speed, velocity
 from tauframe.core.roistats import plain, read_rois
 from tauframe.core.stages import STAGE_KINDS, RoiLayout, TauEstimator
 from tauframe.core.tracker import Tracker
@@ -106,6 +106,7 @@ def evaluate(
 
     tracker = Tracker(stage("detector", c.detector), stage("flow", c.flow), c.supervisor.redetect)
     tau: TauEstimator = stage("tau", c.tau)
+    observe = getattr(tau, "observe", None)  # e.g. foe.source: velocity
     layout: RoiLayout = stage("rois", c.rois)
     stats: RoiStatistics = c.rois
     regions = layout.regions(seq.camera.width, seq.camera.height)
@@ -137,6 +138,9 @@ def evaluate(
         v = forward_speed(prev, pose, dt)
         rotation = math.degrees(float(np.linalg.norm(omega)) * dt) if omega is not None else None
         motion.append({"frame": k, "forward_m": _r(v * dt), "rotation_deg": _r(rotation, 3)})
+        if observe is not None:  # a stage that reads the frame: the poses' velocity
+            vel = None if truth.source == "speed" else velocity(prev, pose, dt)
+            observe(Frame(k, frame.t, frame.image, seq.camera, omega, velocity=vel))
         field = tau.estimate(flow, seq.camera, omega)
         n_dropped += field.n_dropped
         n_rejected += field.n_rejected

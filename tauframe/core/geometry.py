@@ -105,6 +105,22 @@ def forward_speed(pose_a: FloatArray, pose_b: FloatArray, dt: float) -> float:
     return float((pose_b[:, :3].T @ (pose_b[:, 3] - pose_a[:, 3]))[2] / dt)
 
 
+def velocity(pose_a: FloatArray, pose_b: FloatArray, dt: float) -> FloatArray:
+    """Mean translational velocity (m/s) from pose a to pose b in pose b's camera
+    coordinates; its z component is :func:`forward_speed`."""
+    v: FloatArray = pose_b[:, :3].T @ (pose_b[:, 3] - pose_a[:, 3]) / dt
+    return v
+
+
+def image_of_direction(direction: FloatArray, camera: CameraModel) -> FloatArray | None:
+    """The pixel a camera-frame direction points at (the focus of expansion of a
+    camera moving along it); None when it does not point forward (z <= 0)."""
+    x, y, z = (float(c) for c in direction)
+    if not z > 0:
+        return None
+    return np.array([camera.fx * x / z + camera.cx, camera.fy * y / z + camera.cy])
+
+
 def to_camera(X: FloatArray, pose: FloatArray) -> FloatArray:
     """World points (N, 3) in the coordinates of the camera at ``pose``."""
     Xc: FloatArray = (X - pose[:, 3]) @ pose[:, :3]

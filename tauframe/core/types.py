@@ -157,7 +157,10 @@ class Frame:
     (x right, y down, z forward), from odometry, an IMU or simulator truth; it is
     what derotation needs and is ``None`` where the platform cannot provide it.
     ``motion`` is the robot's measured rotation for control (``Motion``); ``truth``
-    is for evaluation only and never reaches the supervisor.
+    is for evaluation only and never reaches the supervisor. ``velocity`` is the
+    camera's translational velocity in m/s in camera coordinates (odometry, visual
+    odometry, a replay's poses), whose image is the focus of expansion
+    (``foe.source: velocity``); ``None`` where it is not known.
     """
 
     index: int
@@ -167,6 +170,7 @@ class Frame:
     omega: FloatArray | None = None
     truth: Truth | None = None
     motion: Motion | None = None
+    velocity: FloatArray | None = None
 
 
 @dataclass(frozen=True)

@@ -115,7 +115,9 @@ def kitti_report(path: Path, *sets: str, camera: str | None = None) -> dict[str,
     from tauframe.extend.manager import load_registry
 
     registry = load_registry()
-    config = perception_config("configs/replay_kitti.yaml", list(sets), path, registry)
+    # replay_kitti.yaml's tracker and ROIs, the centre pinned to the principal point
+    pinned = ["tau.centre=principal_point", "tau.foe.source=flow", *sets]
+    config = perception_config("configs/replay_kitti.yaml", pinned, path, registry)
     seq = load_sequence(path, camera, 0.573 if camera else None)
     return evaluate(seq, config, registry)
 

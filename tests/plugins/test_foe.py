@@ -197,3 +197,98 @@ def test_reject_deg_drops_features_off_the_translational_field(kind: str) -> Non
     assert rejected[None] == 0 and dropped[15.0] - dropped[None] <= rejected[15.0]
     assert rejected[15.0] <= dropped[15.0] and rejected[15.0] > 0.15 * len(flow)
     assert spread[15.0] < 0.05 < 0.1 < spread[None]  # magnitude: 3 % vs 20 %
+
+
+# --- the FOE from a measured velocity (foe.source) ---------------------------------
+
+
+def heading_of(offset: tuple[float, float]) -> np.ndarray:
+    """A camera-frame velocity (5 m/s) whose image is PP + ``offset``."""
+    d = np.array([offset[0] / CAM.fx, offset[1] / CAM.fy, 1.0])
+    v: np.ndarray = 5.0 * d / np.linalg.norm(d)
+    return v
+
+
+def observed(source: str, velocity: np.ndarray | None) -> MagnitudeTau:
+    from tauframe.core.types import Frame
+
+    est = MagnitudeTau(MagnitudeConfig(centre="foe", form="midpoint", foe={"source": source}))
+    image = np.zeros((CAM.height, CAM.width), np.uint8)
+    est.observe(Frame(1, 0.1, image, CAM, velocity=velocity))
+    return est
+
+
+def test_foe_from_the_velocity_is_its_image_without_any_flow_estimate() -> None:
+    """Noisy flow with 30 % outliers, heading 70 px right and 20 px down: the image of
+    the measured velocity is the FOE exactly, where the flow's estimate is off (here
+    it finds too few inliers and keeps the principal point)."""
+    flow, _ = scene_flow((70.0, 20.0), noise_px=0.3, outliers=0.3, seed=5)
+    est = observed("velocity", heading_of((70.0, 20.0)))
+    est.estimate(flow, CAM, None)
+    assert est.centre.foe is not None
+    np.testing.assert_allclose(est.centre.foe, PP + np.array([70.0, 20.0]), atol=1e-9)
+    from_flow = MagnitudeTau(MagnitudeConfig(centre="foe", form="midpoint"))
+    from_flow.estimate(flow, CAM, None)  # too few inliers: it keeps the prior, PP
+    used = PP if from_flow.centre.foe is None else from_flow.centre.foe
+    assert float(np.linalg.norm(used - PP - np.array([70.0, 20.0]))) > 1.0
+
+
+@pytest.mark.parametrize(
+    ("velocity", "why"),
+    [
+        (None, "no odometry on this frame"),
+        (np.array([0.0, 0.0, -2.0]), "backing"),
+        (np.array([5.0, 0.0, 0.5]), "sideways: forward share 0.1 < min_forward 0.3"),
+        (np.array([np.nan, 0.0, 1.0]), "not finite"),
+    ],
+)
+def test_foe_from_the_velocity_falls_back_to_the_flow(
+    velocity: np.ndarray | None, why: str
+) -> None:
+    flow, _ = scene_flow((40.0, 0.0), noise_px=0.05)
+    est = observed("velocity", velocity)
+    est.estimate(flow, CAM, None)
+    assert est.centre.foe is not None, why
+    assert float(np.linalg.norm(est.centre.foe - PP - np.array([40.0, 0.0]))) < 3.0, why
+
+
+def test_foe_velocity_prior_and_which_stages_observe() -> None:
+    """``velocity_prior``: the flow's estimate starts from the velocity's image (here a
+    wrong one, 40 px off: the flow wins); only a stage whose FOE needs the frame's
+    velocity has ``observe`` (the conformance checks treat observers apart)."""
+    flow, _ = scene_flow((40.0, 0.0), noise_px=0.05)
+    est = observed("velocity_prior", heading_of((80.0, 0.0)))
+    est.estimate(flow, CAM, None)
+    assert est.centre.foe is not None
+    assert float(np.linalg.norm(est.centre.foe - PP - np.array([40.0, 0.0]))) < 3.0
+    assert not hasattr(MagnitudeTau(MagnitudeConfig(centre="foe")), "observe")
+    assert not hasattr(RadialTau(RadialConfig(foe={"source": "velocity"})), "observe")
+    assert hasattr(RadialTau(RadialConfig(centre="foe", foe={"source": "velocity"})), "observe")
+
+
+@pytest.mark.data
+def test_foe_from_the_poses_velocity_on_the_kitti_excerpts(shared_data: Path) -> None:
+    """What docs/perception.md reports: with the FOE at the image of the poses'
+    velocity, every ROI of kitti_forward_ch8 is within 0.90-1.10x the disparity
+    truth (the centre 1.06x, 0.85x from the principal point), and the centre of
+    kitti_turn_seq reads 1.17x the corners' truth (1.27x from the principal point)."""
+    from tauframe.analysis.evaltau import evaluate, perception_config
+    from tauframe.analysis.groundtruth import load_sequence
+    from tauframe.extend.manager import load_registry
+
+    registry = load_registry()
+    sets = ["tau.centre=foe", "tau.foe.source=velocity"]
+    got = {}
+    for name, camera in (
+        ("kitti_forward_ch8", "718.856,718.856,607.1928,185.2157"),
+        ("kitti_turn_seq", None),
+    ):
+        path = shared_data / name
+        config = perception_config("configs/replay_kitti.yaml", sets, path, registry)
+        seq = load_sequence(path, camera, 0.573 if camera else None)
+        got[name] = evaluate(seq, config, registry)
+    ch8 = got["kitti_forward_ch8"]["per_roi"]
+    assert all(0.90 <= s["value_ratio"] <= 1.10 for s in ch8.values()), ch8
+    turn = got["kitti_turn_seq"]
+    assert turn["truth"] == "corners" and 1.0 < turn["per_roi"]["c"]["value_ratio"] < 1.22
+    assert all(0.95 <= turn["per_roi"][k]["value_ratio"] <= 1.05 for k in ("fl", "l", "r", "fr"))

@@ -211,6 +211,17 @@ def test_replay_kitti_folder_gives_intrinsics_pose_and_angular_velocity(tmp_path
         # constant yaw rate: the pose difference gives exactly the camera's omega
         np.testing.assert_allclose(f.omega, scene.omega(), atol=1e-6)
         assert f.truth.v_forward == pytest.approx(2.0, rel=0.02)  # chord of the arc
+        assert f.velocity is None  # velocity_from_poses is off by default
+    # as odometry: the velocity over the flow's interval, in the camera's frame: the
+    # chord of the arc, 2 m/s nearly along z, its x the half-angle of 0.05 rad
+    moving = list(replay(path=str(folder), velocity_from_poses=True).frames())
+    for f in moving[1:]:
+        assert f.velocity is not None and f.truth is not None
+        assert f.velocity[2] == pytest.approx(f.truth.v_forward, rel=1e-9)
+        assert float(np.linalg.norm(f.velocity)) == pytest.approx(2.0, rel=0.01)
+        assert abs(float(np.arctan2(f.velocity[0], f.velocity[2]))) == pytest.approx(
+            0.025, rel=0.05
+        )
 
 
 def test_replay_kitti_count_and_calibration_errors(tmp_path: Path) -> None:
