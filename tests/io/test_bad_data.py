@@ -99,6 +99,12 @@ BAD_CONFIGS: dict[str, tuple[str | bytes, int | None, str, str]] = {
         "rois.estimator",
         "'divergence'",
     ),
+    "unknown foe source": (
+        HEAD + "tau: {type: magnitude, centre: foe, foe: {source: gps}}\n",
+        3,
+        "tau.foe.source",
+        "'velocity'",
+    ),
     "rule names a missing controller": (
         HEAD + "supervisor: {rules: [{when: any, use: nobody}]}\n",
         None,
