@@ -87,6 +87,24 @@ BAD_CONFIGS: dict[str, tuple[str | bytes, int | None, str, str]] = {
         "controllers.main",
         "ROI 'zz' is not in the layout",
     ),
+    "roi estimator names a missing roi": (
+        HEAD + "rois: {type: paper5, estimator: divergence, estimator_rois: [c, zz]}\n",
+        None,
+        "rois.estimator_rois",
+        "ROI 'zz' is not in the layout",
+    ),
+    "unknown roi estimator": (
+        HEAD + "rois: {type: paper5, estimator: curl}\n",
+        3,
+        "rois.estimator",
+        "'divergence'",
+    ),
+    "unknown foe source": (
+        HEAD + "tau: {type: magnitude, centre: foe, foe: {source: gps}}\n",
+        3,
+        "tau.foe.source",
+        "'velocity'",
+    ),
     "rule names a missing controller": (
         HEAD + "supervisor: {rules: [{when: any, use: nobody}]}\n",
         None,
