@@ -26,7 +26,12 @@
 # "corridor again" windows (commit.exit_windows) and turns at no more than 0.3 m/s
 # (commit.speed: the skid-steer body barely turns at 1 m/s), a one-sided class needs
 # three windows in a row (classify.wall_windows) and the single-wall set point is
-# bounded to 1-4 s (c_min, c_max).
+# bounded to 1-4 s (c_min, c_max). On sparse walls (issue 12's suite: posters, realistic):
+# a ROI's window value is the median of at least half the window's frames
+# (sense_act.window, min_fraction), no faster than 0.5 m/s while a side has no reading
+# or before the first decision (unseen_speed). Sharp corners: a manoeuvre starts when
+# an inner ROI is nearer than 0.8 m (commit.near_m) and ends only with 1.5 m of room
+# ahead (commit.exit_free_m); openings are remembered 10 s; turns at >= 1 rad/s.
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -59,8 +64,9 @@ supervisor:
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5,
               window: median, min_fraction: 0.5}
   classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3}
-  commit: {min_u: 0.5, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
-           rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, speed: 0.3,
+  commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
+           rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
+           speed: 0.3, memory_s: 10.0,
            free_margin: 0.09}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s

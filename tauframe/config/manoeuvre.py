@@ -91,6 +91,18 @@ class Commit(Strict):
     exit_windows: int = Field(
         1, ge=1, description="consecutive decisions not 'turn' (after the heading) that end it"
     )
+    near_m: float | None = Field(
+        None,
+        gt=0.0,
+        description="an inner ROI (centre, the nearest of each side) closer than this"
+        " (tau x speed) starts a manoeuvre whatever the class: a wall at an angle",
+    )
+    exit_free_m: float | None = Field(
+        None,
+        gt=0.0,
+        description="a decision counts towards the exit only if the inner ROIs (centre and"
+        " the nearest of each side) show at least this much room ahead (tau x speed)",
+    )
     speed: float | None = Field(
         None, ge=0.0, description="speed cap while committed (a slow body turns at low speed)"
     )

@@ -164,7 +164,8 @@ class Supervisor:
             self.manoeuvre = None
             return env
         enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
-        self._exits = self._exits + 1 if enough and env != "turn" else 0
+        done = enough and env != "turn" and self._room_ahead(readings)
+        self._exits = self._exits + 1 if done else 0
         if self._exits >= c.exit_windows or (enough and env == "blind"):
             # done; blind here hands over to the blind fallback, which rotates on
             # the same way (``_turned_to``) rather than choosing again
@@ -174,6 +175,32 @@ class Supervisor:
         if env == "blind":  # the fallback turns in place; the manoeuvre waits for features
             return env
         return "turn"
+
+    def _inner_room(self, readings: Readings) -> float | None:
+        """How far ahead the inner ROIs (centre and the nearest of each side) see: their
+        smallest tau x the speed they were sensed at; None without a reading."""
+        cl = self.config.classify
+        inner = [cl.centre, *(cl.left or [])[:1], *(cl.right or [])[:1]]
+        taus = [x for n in inner if (x := usable(readings, n)) is not None]
+        return min(taus) * self._v if taus else None
+
+    def _room_ahead(self, readings: Readings) -> bool:
+        """``commit.exit_free_m``: the inner ROIs see at least that far. Mid-corner both
+        sides see walls and the class reads "corridor" although the wall ahead is a
+        metre away; a 135 degree corner ended there after 0.6 of its 2.4 rad, and the
+        corridor law drove into that wall."""
+        need = self.config.commit.exit_free_m
+        room = self._inner_room(readings)
+        return need is None or (room is not None and room >= need)
+
+    def _near(self, readings: Readings) -> bool:
+        """``commit.near_m``: an inner ROI closer than that. Along a wall parallel to the
+        heading the inner ROIs (17.5 degrees for the paper's) see at least 3 x the
+        lateral distance ahead, so closer is a surface across the way — the oblique
+        wall of a sharp corner, which reads neither flat nor in the centre."""
+        need = self.config.commit.near_m
+        room = self._inner_room(readings)
+        return need is not None and room is not None and room < need
 
     def _gate_wall(self, env: str) -> str:
         """``classify.wall_windows``: a one-sided class only after that many decisions
@@ -284,6 +311,8 @@ class Supervisor:
         if self._at_rest():
             raw = "blind"
         raw = self._gate_wall(raw)
+        if raw in ("corridor", "wall_left", "wall_right") and self._near(readings):
+            raw = "turn"
         env = self.commit(t, raw, readings, hist)
         law = self.select(env, t)
         self._last_readings, self._last_env, self._last_t = readings, env, t

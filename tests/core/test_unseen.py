@@ -46,3 +46,19 @@ def test_unseen_speed_caps_a_one_sided_view_and_the_start() -> None:
     one = sup._governed(Command(1.0, 0.0, "balance", "act"), rd(None, None, None, 4.8, 3.0))
     assert one.v == 0.5
     assert supervisor()._v_cap == float("inf")  # off by default
+
+
+def test_exit_waits_for_room_ahead_and_a_near_inner_roi_starts_a_turn() -> None:
+    """A sharp (135 degree) corner: mid-turn both sides see walls, so the class reads
+    "corridor" with the wall ahead a metre away; and on the way in, the oblique wall
+    is neither flat nor in the centre, only close in an inner ROI."""
+    sup = supervisor(commit={"exit_free_m": 1.5, "near_m": 0.8})
+    sup._v = 0.5
+    mid_turn = rd(1.4, 1.6, None, 2.0, 2.2)  # inner: 1.6 s x 0.5 m/s = 0.8 m
+    assert not sup._room_ahead(mid_turn)
+    assert sup._room_ahead(rd(2.9, 4.7, None, 4.8, 3.0))  # 2.35 m: a corridor again
+    assert sup._near(rd(2.5, 1.2, None, 4.0, 4.5))  # 0.6 m on the left: across the way
+    assert not sup._near(mid_turn)
+    off = supervisor()
+    off._v = 0.5
+    assert off._room_ahead(mid_turn) and not off._near(rd(2.5, 1.2, None, 4.0, 4.5))
