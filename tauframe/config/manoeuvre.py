@@ -103,12 +103,21 @@ class Commit(Strict):
         description="a decision counts towards the exit only if the inner ROIs (centre and"
         " the nearest of each side) show at least this much room ahead (tau x speed)",
     )
+    exit_on: Literal["class", "room"] = Field(
+        "class",
+        description="what ends a manoeuvre once turned enough: class, exit_windows decisions"
+        " not 'turn' (and exit_free_m); room, exit_windows decisions with exit_free_m of"
+        " room ahead whatever the class (its turn hysteresis is in seconds, which a slow"
+        " committed speed stretches into metres)",
+    )
     speed: float | None = Field(
         None, ge=0.0, description="speed cap while committed (a slow body turns at low speed)"
     )
 
     @model_validator(mode="after")
     def _ordered(self) -> Commit:
+        if self.exit_on == "room" and self.exit_free_m is None:
+            raise ValueError("exit_on: room needs exit_free_m (the room that ends a manoeuvre)")
         if self.max_heading_rad <= self.min_heading_rad:
             raise ValueError(
                 f"max_heading_rad ({self.max_heading_rad}) must exceed min_heading_rad"

@@ -164,7 +164,8 @@ class Supervisor:
             self.manoeuvre = None
             return env
         enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
-        done = enough and env != "turn" and self._room_ahead(readings)
+        view = env != "turn" if c.exit_on == "class" else env != "blind"
+        done = enough and view and self._room_ahead(readings)
         self._exits = self._exits + 1 if done else 0
         if self._exits >= c.exit_windows or (enough and env == "blind"):
             # done; blind here hands over to the blind fallback, which rotates on

@@ -4,10 +4,13 @@ shows no features."""
 
 from __future__ import annotations
 
+import pytest
 from core.test_manoeuvre import CORRIDOR, SIDES, rd, supervisor
+from pydantic import ValidationError
 
-from tauframe.config.settings import Classify
+from tauframe.config.settings import Classify, SupervisorConfig
 from tauframe.core.classify import average_readings, open_side
+from tauframe.core.manoeuvre import Manoeuvre
 from tauframe.core.types import Command
 
 
@@ -62,3 +65,24 @@ def test_exit_waits_for_room_ahead_and_a_near_inner_roi_starts_a_turn() -> None:
     off = supervisor()
     off._v = 0.5
     assert off._room_ahead(mid_turn) and not off._near(rd(2.5, 1.2, None, 4.0, 4.5))
+
+
+def test_exit_on_room_ends_a_turn_the_class_hysteresis_would_hold() -> None:
+    """Slowed to the committed speed, the centre's tau of a wall 4.5 m away reads 9 s,
+    under the class's exit threshold (2.5 x turn_tau_s): "turn" goes on although the
+    way ahead is open, and the body turns on past the corridor into its wall."""
+    open_ahead = rd(19.3, 23.4, 9.1, 7.4, None)
+    for exit_on, ends in (("class", False), ("room", True)):
+        sup = supervisor(commit={"exit_free_m": 1.5, "exit_on": exit_on, "exit_windows": 1})
+        sup.manoeuvre, sup.heading.value, sup._v = Manoeuvre(0.0, 0.0, -1.0), -0.8, 0.5
+        assert sup.classify(open_ahead) == "corridor"  # without the hysteresis
+        sup._last_env = "turn"
+        env = sup.classify(open_ahead)
+        assert env == "turn"  # with it
+        sup.commit(5.0, env, open_ahead, None)
+        assert (sup.manoeuvre is None) is ends
+
+
+def test_exit_on_room_needs_exit_free_m() -> None:
+    with pytest.raises(ValidationError, match="exit_on: room needs exit_free_m"):
+        SupervisorConfig.model_validate({"commit": {"exit_on": "room"}})
