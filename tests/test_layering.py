@@ -89,9 +89,15 @@ RULES: dict[str, Rule] = {
             "tauframe.config.base",
             "tauframe.config.faults",
             "tauframe.config.manoeuvre",
+            "tauframe.config.gaze",
         ),
         "config.settings (the models core reads) may import only errors, config.base,"
-        " config.faults and config.manoeuvre",
+        " config.faults, config.manoeuvre and config.gaze",
+    ),
+    "tauframe.config.gaze": Rule(
+        ("tauframe.errors", "tauframe.config.base"),
+        "config.gaze (the gaze model, re-exported by config.settings) may import only"
+        " errors and config.base",
     ),
     "tauframe.config.manoeuvre": Rule(
         ("tauframe.errors", "tauframe.config.base"),

@@ -28,6 +28,7 @@ from tauframe.config.faults import (
     Stall,
     Window,
 )
+from tauframe.config.gaze import GazeConfig
 from tauframe.config.manoeuvre import Blind, Commit
 
 #: the most tracks a re-detection may ask for: the count reaches the detector's C
@@ -295,6 +296,7 @@ class PipelineConfig(Strict):
     run: RunConfig = Field(default_factory=RunConfig)
     supervisor: SupervisorConfig = Field(default_factory=SupervisorConfig)
     faults: FaultsConfig = Field(default_factory=FaultsConfig)
+    gaze: GazeConfig = Field(default_factory=GazeConfig)
 
     if TYPE_CHECKING:
         platform: StageConfig
@@ -319,6 +321,7 @@ __all__ = [
     "FaultsConfig",
     "FlowCorruption",
     "FrameDrop",
+    "GazeConfig",
     "Intrinsics",
     "Jitter",
     "Noise",

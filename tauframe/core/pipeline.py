@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 from tauframe.config.settings import PipelineConfig, RoiStatistics, SupervisorConfig
 from tauframe.core.faults import Faults
+from tauframe.core.gaze import Gaze, GazeState
 from tauframe.core.roistats import read_rois
 from tauframe.core.stages import Controller, Platform, RoiLayout, TauEstimator
 from tauframe.core.supervisor import Decision, Supervisor
@@ -34,6 +35,7 @@ class FrameResult:
     readings: dict[str, RoiReading]
     decision: Decision
     perception_ms: float
+    gaze: GazeState | None = None  # with a gaze section: what the camera's pan did
 
 
 Listener = Callable[[FrameResult], None]
@@ -196,16 +198,48 @@ class Pipeline:
         regions = self.regions(frame.camera.width, frame.camera.height)
         return Perception(flow, redetected, field, regions, read_rois(field, regions, self.stats))
 
+    def _gaze(self) -> Gaze | None:
+        """The gaze, if the config enables one; a platform without a pan joint is a
+        config error (one line), not a camera that silently never moves."""
+        if not self.config.gaze.enabled:
+            return None
+        if not getattr(self.platform, "pan_joint", False):
+            raise ConfigError(
+                [
+                    f"{self._source}: gaze.enabled: the platform has no camera pan joint"
+                    " (pybullet: set platform.camera.pan.enabled: true)"
+                ]
+            )
+        return Gaze(self.config.gaze)
+
     def run(self, listener: Listener | None = None, max_frames: int | None = None) -> int:
         """Run until the platform ends (or max_frames); returns the frames processed."""
         n = 0
+        gaze = self._gaze()
+        held: Decision | None = None
         with self.platform as platform:
             for frame in platform.frames():
                 start = time.perf_counter()
                 p = self.perceive(frame)
                 ms = (time.perf_counter() - start) * 1e3
-                decision = self.supervisor.step(frame.t, p.readings, frame.motion)
+                discard = False
+                if gaze is not None:
+                    discard = gaze.observe(frame.t, frame.motion)
+                    self.supervisor.camera_pan = gaze.pan
+                if discard and held is not None:
+                    decision = held  # this flow saw the camera recentre: hold, as sense/act
+                else:
+                    decision = self.supervisor.step(frame.t, p.readings, frame.motion)
+                held = decision
                 platform.apply(decision.command)
+                gaze_state = None
+                if gaze is not None:
+                    pan = gaze.pan
+                    aim, mode = gaze.aim(frame.t, decision.command, frame.motion)
+                    aim_camera = getattr(platform, "aim", None)  # the joint _gaze checked
+                    if callable(aim_camera):
+                        aim_camera(aim)
+                    gaze_state = GazeState(pan, aim.rate, mode, discard)
                 if listener is not None:
                     listener(
                         FrameResult(
@@ -218,6 +252,7 @@ class Pipeline:
                             p.readings,
                             decision,
                             ms,
+                            gaze_state,
                         )
                     )
                 n += 1

@@ -90,6 +90,9 @@ class Supervisor:
         self._exits = 0  # decisions in a row that would end the manoeuvre
         self._last_h: float | None = None  # the measured heading at the last decision
         self._wall_env, self._wall_run = "", 0  # the last raw class and its run length
+        #: a stabilised camera's heading relative to the body (tauframe/core/gaze.py),
+        #: passed to the laws as ``state.extras["camera_pan"]``; None: a fixed camera
+        self.camera_pan: float | None = None
 
     # -- classification and selection ------------------------------------------------
     def history(self, t: float) -> History | None:
@@ -375,7 +378,10 @@ class Supervisor:
 
     def _run(self, law: str, readings: Readings, t: float, phase: str) -> Command:
         ctrl = self.controllers[law]
-        state = ControlState(t=t, phase=phase, extras={"selected_at": self._selected_at})
+        extras = {"selected_at": self._selected_at}
+        if self.camera_pan is not None:
+            extras["camera_pan"] = self.camera_pan
+        state = ControlState(t=t, phase=phase, extras=extras)
         cmd = ctrl.command(readings, state)
         v, u = float(cmd.v), float(cmd.u)
         if not (math.isfinite(v) and math.isfinite(u)):

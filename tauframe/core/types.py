@@ -147,6 +147,23 @@ class Motion:
 
     yaw_rate: float | None = None
     heading: float | None = None
+    #: the camera's pan joint as its encoder reports it (rad, and rad/s over the
+    #: interval that ended here; left positive), None without a pan joint
+    pan: float | None = None
+    pan_rate: float | None = None
+
+
+@dataclass(frozen=True)
+class CameraAim:
+    """The gaze's command to a camera pan joint for the next frame interval.
+
+    ``rate`` (rad/s, left positive, relative to the body) is the feed-forward;
+    ``angle`` (rad) the joint angle to be at by the next frame, for a joint with a
+    position loop (a pan-tilt unit takes it as its position command), or None.
+    """
+
+    rate: float
+    angle: float | None = None
 
 
 @dataclass(frozen=True)

@@ -181,6 +181,14 @@ class RunLog:
             row["x"] = _fmt(truth.x, 7)
             row["y"] = _fmt(truth.y, 7)
             row["yaw"] = _fmt(truth.yaw, 7)
+        pan = getattr(truth, "pan", None)
+        if pan is not None:  # a simulated pan joint (docs/gaze.md)
+            row["pan"] = _fmt(pan, 7)
+            row["pan_rate"] = _fmt(getattr(truth, "pan_rate", None), 7)
+        if r.gaze is not None:
+            row["gaze"] = r.gaze.mode
+            row["gaze_rate"] = _fmt(r.gaze.rate, 7)
+            row["gaze_discard"] = str(int(r.gaze.discard))
         if truth is not None and truth.depth is not None:
             # the columns exist whenever depth does; empty while the speed is zero
             row.update({f"tau_true_{name}": "" for name in r.readings})

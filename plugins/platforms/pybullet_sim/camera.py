@@ -20,6 +20,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 
 from tauframe.core.types import CameraModel, FloatArray
 
+from .pan import PanConfig
+
 #: where each renderer samples pixel (i, j) in window coordinates measured from the
 #: top-left image corner, minus (i, j): OpenGL samples pixel centres; TinyRenderer
 #: samples integer coordinates of its bottom-up window, i.e. the left/bottom corner
@@ -39,6 +41,7 @@ class CameraConfig(BaseModel):
     noise_std: float = Field(0.0, ge=0.0, description="Gaussian image noise, grey levels")
     near_m: float = Field(0.05, gt=0.0)
     far_m: float = Field(100.0, gt=0.0)
+    pan: PanConfig = Field(default_factory=PanConfig, description="a pan joint (docs/gaze.md)")
 
     @field_validator("far_m")
     @classmethod
@@ -64,6 +67,12 @@ def camera_rotation(yaw: float, pitch: float) -> FloatArray:
     z = math.cos(pitch) * fwd - math.sin(pitch) * up
     y = np.cross(z, right)
     return np.stack([right, y, z], axis=1)
+
+
+def pan_rotation(angle: float) -> FloatArray:
+    """Body <- pan-head rotation: ``angle`` about the body's z (up), left positive."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def camera_pose(

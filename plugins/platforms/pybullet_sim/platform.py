@@ -24,7 +24,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from tauframe.core.types import Command, FloatArray, Frame, IntArray, Motion, Truth
+from tauframe.core.types import CameraAim, Command, FloatArray, Frame, IntArray, Motion, Truth
 from tauframe.errors import ConfigError, UserError
 
 from . import camera as cam
@@ -32,6 +32,7 @@ from .episode import Episode
 from .materials import VERSION as MATERIALS_VERSION
 from .materials import check_images, image_digests
 from .meshes import cache_key, cache_root, use_folder
+from .pan import PanJoint
 from .renderer import Connection, connect
 from .robot import RobotConfig, SkidSteer, Unicycle
 from .scene import Scene
@@ -112,6 +113,10 @@ class SimTruth(Truth):
     wall_distance: float = math.inf
     lateral_offset: float | None = None
     segmentation: IntArray | None = None
+    #: the camera's pan joint (rad, rad/s, left positive; None without a joint): the
+    #: angle at this frame and the mean rate over the step that ended here
+    pan: float | None = None
+    pan_rate: float | None = None
 
 
 class PybulletPlatform:
@@ -135,6 +140,10 @@ class PybulletPlatform:
         self._cmd = (0.0, 0.0)
         self._noise = np.random.default_rng([c.seed, 11])
         self._R_bc = cam.camera_rotation(0.0, c.camera.pitch_rad)
+        #: whether the camera has a pan joint the gaze can steer (:meth:`aim`)
+        self.pan_joint = c.camera.pan.enabled
+        self._pan = PanJoint(c.camera.pan)
+        self._pan_rate = 0.0
         self._renderer: str | None = None  # known once entered, kept after exit
         self._renderer_note: str | None = None
 
@@ -152,6 +161,8 @@ class PybulletPlatform:
         c = self.config
         self.episode = Episode(self.world, c.robot.radius_m)  # each entry: a new episode
         self._cmd = (0.0, 0.0)
+        self._pan = PanJoint(c.camera.pan)
+        self._pan_rate = 0.0
         self._conn = connect(c.renderer, c.gui)
         try:
             self._build_scene()
@@ -219,6 +230,8 @@ class PybulletPlatform:
                 yield self._frame(k, k * dt)
                 p0 = (st.x, st.y)
                 robot.step(*self._cmd, dt)
+                if self.pan_joint:
+                    self._pan_rate = self._pan.step(dt)
                 k += 1
                 st = robot.state()
                 t = k * dt
@@ -236,7 +249,8 @@ class PybulletPlatform:
         assert self._robot is not None and self._scene is not None and self._conn is not None
         c = self.config
         st = self._robot.state()
-        R = st.R @ self._R_bc
+        pan = self._pan.angle if self.pan_joint else 0.0
+        R = st.R @ cam.pan_rotation(pan) @ self._R_bc if self.pan_joint else st.R @ self._R_bc
         base = np.array([st.x, st.y, st.z])
         lever = st.R @ np.array([c.camera.forward_m, 0.0, c.camera.height_m])
         eye = base + lever
@@ -270,8 +284,12 @@ class PybulletPlatform:
             wall_distance=self.world.wall_distance(st.x, st.y),
             lateral_offset=self.world.straight_offset(st.x, st.y),
             segmentation=seg,
+            pan=pan if self.pan_joint else None,
+            pan_rate=self._pan_rate if self.pan_joint else None,
         )
-        omega: FloatArray = R.T @ st.omega
+        # the camera turns with the body and, relative to it, about the body's z
+        w_cam = st.omega + st.R[:, 2] * self._pan_rate if self.pan_joint else st.omega
+        omega: FloatArray = R.T @ w_cam
         if c.gui:
             client = self._conn.client
             if self._marker is not None:
@@ -281,11 +299,23 @@ class PybulletPlatform:
             client.resetDebugVisualizerCamera(4.0, math.degrees(st.yaw) - 90, -40, [st.x, st.y, 0])
         # an ideal gyro: the body's yaw rate over the step that ended here (what a
         # robot's IMU or wheel odometry reports), for the supervisor's control
-        motion = Motion(yaw_rate=float(st.omega[2]))
+        # and the pan joint's encoder, which a real pan unit reports too
+        motion = Motion(
+            yaw_rate=float(st.omega[2]),
+            pan=pan if self.pan_joint else None,
+            pan_rate=self._pan_rate if self.pan_joint else None,
+        )
         return Frame(k, t, grey, self.camera, omega=omega, truth=truth, motion=motion)
 
     def apply(self, command: Command) -> None:
         self._cmd = (float(command.v), float(command.u))
+
+    def aim(self, aim: CameraAim) -> None:
+        """The gaze's command to the pan joint for the next step (needs
+        ``camera.pan.enabled``; the pipeline checks ``pan_joint`` first)."""
+        if not self.pan_joint:
+            raise RuntimeError("this pybullet platform has no pan joint (camera.pan.enabled)")
+        self._pan.set(float(aim.rate), None if aim.angle is None else float(aim.angle))
 
     # -- reporting ---------------------------------------------------------------------
     def facts(self) -> Mapping[str, Any]:
@@ -303,6 +333,7 @@ class PybulletPlatform:
             "intrinsics": {"fx": k.fx, "fy": k.fy, "cx": k.cx, "cy": k.cy},
             "camera_height_m": c.camera.height_m,
             "camera_pitch_rad": c.camera.pitch_rad,
+            "camera_pan_joint": c.camera.pan.enabled,
             "robot": c.robot.model,
             "robot_radius_m": c.robot.radius_m,
             "start_pose": [round(v, 4) for v in self.start],

@@ -1,0 +1,48 @@
+"""The ``gaze`` section: the active camera's stabilisation law (tauframe/core/gaze.py).
+
+Kept apart from settings.py, which re-exports it, so each module stays one topic
+and under 400 lines; like faults, it is a core section because the gaze couples
+the supervisor's command with the platform's pan joint (docs/gaze.md).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from tauframe.config.base import Strict
+
+
+class GazeConfig(Strict):
+    """Steer a pan joint so the camera does not rotate with the body (docs/gaze.md).
+
+    The body's yaw rate for the next interval comes from ``source``: ``command``
+    (the u just sent: exact for a kinematic robot, blind to slip), ``motion`` (the
+    gyro or odometry rate the platform measured over the last interval: one frame
+    late, but what a skidding robot really did), ``auto`` (the command plus the
+    slip the gyro measured over the last interval; the command without a gyro).
+    The camera is brought back towards the body's heading (``recentre``) when it
+    passes ``range_rad`` or once the body has driven straight for ``settle_s``; the
+    frames whose flow saw that motion are ``discard``-ed (the last decision is held)
+    or left to the tau stage's derotation (``derotate``: the platform's omega includes the pan rate).
+    """
+
+    enabled: bool = Field(False, description="steer the camera's pan joint (needs one)")
+    source: Literal["auto", "motion", "command"] = Field(
+        "auto", description="the body yaw rate to cancel"
+    )
+    range_rad: float = Field(
+        0.9, gt=0.0, description="recentre when the pan passes this (inside the joint's range)"
+    )
+    recentre_rate_rad_s: float = Field(1.5, gt=0.0, description="how fast the camera recentres")
+    straight_rad_s: float = Field(
+        0.03, ge=0.0, description="a body turning slower than this drives straight"
+    )
+    settle_s: float = Field(
+        0.5, ge=0.0, description="straight this long between manoeuvres: recentre"
+    )
+    deadband_rad: float = Field(0.02, ge=0.0, description="closer to centre: no recentring")
+    handling: Literal["discard", "derotate"] = Field(
+        "discard", description="the recentring frames' flow: hold the last decision, or derotate"
+    )
