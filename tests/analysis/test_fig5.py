@@ -72,7 +72,9 @@ def _run(reg: Registry, tmp_path: Path, sets: list[str]) -> dict[str, Any]:
     config: Any = load(
         BASE, reg, [*sets, "platform.max_time_s=7.0", f"platform.cache_dir={tmp_path}"]
     )
-    out = tmp_path / ("sa" if "true" in " ".join(sets) else "cont")
+    out = tmp_path / (
+        "gaze" if "gaze.enabled=true" in sets else "sa" if "true" in " ".join(sets) else "cont"
+    )
     pipeline = Pipeline(config, reg, str(BASE))
     log = RunLog(out, dump(config), config.rois, config.run.flush_s)
     try:
@@ -96,3 +98,26 @@ def test_fig5_sense_act_keeps_the_perceived_tau_of_the_patch(
     # what the law uses under sense/act (sense frames) stays right through the turns,
     # where continuous control's every frame is wrong while it turns
     assert sa["sense"] < 0.05 and cont["all"] > 4 * sa["sense"]
+
+
+STABILISED = [
+    "supervisor.sense_act.enabled=false",
+    "platform.camera.pan.enabled=true",
+    "gaze.enabled=true",
+    "tau.centre=foe",
+    "tau.foe.smoothing=1.0",
+]
+
+
+@pytest.mark.sim
+def test_fig5_stabilised_camera_keeps_tau_while_the_body_turns(
+    reg: Registry, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 15's headline: the same scripted turns at 0.15 rad/s, steered on every
+    frame, the camera on a pan joint the gaze turns against the body; tau from the
+    focus of expansion (the body's translation is off the stabilised camera's axis).
+    Measured 1.9 % (seeds 0-2: 1.6-2.1 %) against 58.7 % with a fixed camera."""
+    monkeypatch.chdir(ROOT)
+    got = _run(reg, tmp_path, STABILISED)
+    assert got["turning"] < 0.05 * 0.8  # the issue's 5 %, with a margin
+    assert got["straight"] < 0.03 and got["frames"] > 90

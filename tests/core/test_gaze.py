@@ -1,0 +1,155 @@
+"""The gaze law (tauframe/core/gaze.py): cancelling the body's yaw rate, recentring
+at the soft limit and between manoeuvres, and which frames' flow to discard."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import pytest
+from pydantic import BaseModel, ConfigDict
+from tauframe.plugins.platforms.synthetic import SyntheticPlatform
+
+from tauframe.config.gaze import GazeConfig
+from tauframe.config.model import validate
+from tauframe.core.gaze import Gaze
+from tauframe.core.pipeline import FrameResult, Pipeline
+from tauframe.core.types import CameraAim, Command, ControlState, Motion, Readings
+from tauframe.errors import ConfigError
+from tauframe.extend.hookspecs import hookimpl
+from tauframe.extend.manager import build_plugin_manager
+from tauframe.extend.registry import Registry, build_registry
+
+DT = 0.1
+
+
+def _drive(
+    gaze: Gaze, us: list[float], slip: float = 1.0, pan0: float = 0.0
+) -> list[tuple[float, str, bool, float]]:
+    """Frames at DT with an ideal joint that does what the gaze asked; the body turns
+    at ``slip`` x the u of the previous frame (what a gyro measures over the step)."""
+    pan, u_prev, out = pan0, 0.0, []
+    for k, u in enumerate(us):
+        motion = Motion(yaw_rate=slip * u_prev, pan=pan)
+        discard = gaze.observe(k * DT, motion)
+        aim, mode = gaze.aim(k * DT, Command(0.5, u), motion)
+        out.append((aim.rate, mode, discard, pan))
+        pan += aim.rate * DT
+        u_prev = u
+    return out
+
+
+def test_gaze_cancels_the_commanded_turn_and_corrects_a_measured_slip() -> None:
+    got = _drive(Gaze(GazeConfig(enabled=True)), [0.2] * 10)
+    assert [r for r, *_ in got] == pytest.approx([-0.2] * 10)  # kinematic: exact
+    assert all(m == "stabilise" and not d for _, m, d, _ in got)
+    slipping = _drive(Gaze(GazeConfig(enabled=True)), [0.2] * 10, slip=0.6)
+    # the first frame only has the command; from the second the gyro's slip corrects it
+    assert slipping[0][0] == pytest.approx(-0.2)
+    assert [r for r, *_ in slipping[2:]] == pytest.approx([-0.12] * 8)
+    late = _drive(Gaze(GazeConfig(enabled=True, source="motion")), [0.2] * 4)
+    assert [r for r, *_ in late] == pytest.approx([0.0, -0.2, -0.2, -0.2])  # a frame late
+
+
+def test_gaze_recentres_past_its_range_and_discards_the_frames_that_saw_it() -> None:
+    cfg = GazeConfig(enabled=True, range_rad=0.3, recentre_rate_rad_s=1.0)
+    got = _drive(Gaze(cfg), [0.5] * 12)  # the camera reaches -0.3 rad after 0.6 s
+    modes = [m for _, m, _, _ in got]
+    first = modes.index("recentre")
+    assert got[first][3] < -0.3  # past the range: recentred, although the body turns
+    assert got[first][0] == pytest.approx(-0.5 + 1.0)  # cancel -0.5, come back at +1
+    # the frame after each recentring step is discarded, no other
+    assert [d for _, _, d, _ in got] == [False] + [m == "recentre" for m in modes[:-1]]
+    # it keeps recentring all the way back to the centre, not only to the range
+    assert modes[first : first + 3] == ["recentre"] * 3
+
+
+def test_gaze_recentres_between_manoeuvres_without_overshoot() -> None:
+    cfg = GazeConfig(enabled=True, settle_s=0.3, recentre_rate_rad_s=1.0, handling="derotate")
+    got = _drive(Gaze(cfg), [0.0] * 10, pan0=0.15)
+    modes = [m for _, m, _, _ in got]
+    assert modes[:3] == ["stabilise"] * 3  # straight for less than settle_s: held
+    assert modes[3:5] == ["recentre"] * 2
+    assert got[3][0] == pytest.approx(-1.0) and got[4][0] == pytest.approx(-0.5)
+    assert got[5][3] == pytest.approx(0.0, abs=1e-12) and modes[5:] == ["hold"] * 5
+    assert not any(d for _, _, d, _ in got)  # derotate: nothing discarded
+
+
+def test_gaze_target_angle_is_the_encoder_plus_the_rate() -> None:
+    gaze = Gaze(GazeConfig(enabled=True))
+    gaze.observe(0.0, Motion(pan=0.1))
+    aim, _ = gaze.aim(0.0, Command(0.5, 0.0), None)
+    assert aim.angle is None  # no interval known yet: a rate only
+    gaze.observe(0.1, Motion(pan=0.1))
+    aim, _ = gaze.aim(0.1, Command(0.5, 0.3), None)
+    assert aim.rate == pytest.approx(-0.3) and aim.angle == pytest.approx(0.1 - 0.03)
+    assert gaze.pan == pytest.approx(0.1)
+
+
+class _Aimed(SyntheticPlatform):
+    """The synthetic camera on an imaginary pan joint: remembers the aims it got."""
+
+    name: ClassVar[str] = "aimed"
+    pan_joint: ClassVar[bool] = True
+    last: ClassVar[_Aimed | None] = None
+
+    def __init__(self, config: Any) -> None:
+        super().__init__(config)
+        self.aims: list[CameraAim] = []
+        _Aimed.last = self
+
+    def aim(self, aim: CameraAim) -> None:
+        self.aims.append(aim)
+
+
+class _TurningConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class _Turning:
+    name: ClassVar[str] = "turning"
+    Config: ClassVar[type[BaseModel]] = _TurningConfig
+    seen: ClassVar[list[float | None]] = []
+
+    def __init__(self, config: _TurningConfig) -> None:
+        self.config = config
+
+    def rois(self) -> set[str]:
+        return set()
+
+    def command(self, readings: Readings, state: ControlState) -> Command:
+        _Turning.seen.append(state.extras.get("camera_pan"))
+        return Command(0.3, 0.125, self.name, state.phase)
+
+
+class _Plugin:
+    @hookimpl
+    def register_controllers(self, register: Any) -> None:
+        register(_Turning)
+
+    @hookimpl
+    def register_platforms(self, register: Any) -> None:
+        register(_Aimed)
+
+
+def _config(reg: Registry, platform: str) -> Any:
+    data = {
+        "platform": {"type": platform, "frames": 6, "width": 160, "height": 120},
+        "controllers": {"t": {"type": "turning"}},
+        "supervisor": {"sense_act": {"enabled": False}, "rules": [{"when": "any", "use": "t"}]},
+        "gaze": {"enabled": True, "source": "command"},
+    }
+    return validate(data, reg, "g.yaml")
+
+
+def test_pipeline_aims_the_camera_and_passes_its_pan_to_the_laws() -> None:
+    reg = build_registry(build_plugin_manager(plugins=[("test-gaze", _Plugin())]))
+    got: list[FrameResult] = []
+    assert Pipeline(_config(reg, "aimed"), reg, "g.yaml").run(got.append) == 6
+    plat = _Aimed.last
+    assert plat is not None and len(plat.aims) == 6
+    assert [a.rate for a in plat.aims] == [-r.decision.command.u for r in got]  # cancelled
+    assert sum(r.decision.command.u == 0.125 for r in got) >= 4
+    assert all(r.gaze is not None and r.gaze.mode == "stabilise" for r in got)
+    assert set(_Turning.seen) == {0.0}  # no encoder here: the gaze's pan, 0
+    with pytest.raises(ConfigError, match=r"g.yaml: gaze.enabled: the platform has no camera pan"):
+        Pipeline(_config(reg, "synthetic"), reg, "g.yaml").run()
