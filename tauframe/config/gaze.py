@@ -25,7 +25,15 @@ class GazeConfig(Strict):
     The camera is brought back towards the body's heading (``recentre``) when it
     passes ``range_rad`` or once the body has driven straight for ``settle_s``; the
     frames whose flow saw that motion are ``discard``-ed (the last decision is held)
-    or left to the tau stage's derotation (``derotate``: the platform's omega includes the pan rate).
+    or left to the tau stage's derotation (``derotate``: the platform's omega
+    includes the pan rate).
+
+    ``follow_k`` closes the heading loop a rigid camera closed by itself: a rigid
+    camera's view turns with the body, so the laws' tau imbalance also measured the
+    body's heading; a stabilised view does not, and a balance law alone then lets
+    the heading drift (measured: a collision after 7 s in a 12 m corridor). The
+    command's u gets ``follow_k`` x the camera's heading relative to the body, so
+    the law's imbalance sets the heading off the camera's and the body follows.
     """
 
     enabled: bool = Field(False, description="steer the camera's pan joint (needs one)")
@@ -43,6 +51,11 @@ class GazeConfig(Strict):
         0.5, ge=0.0, description="straight this long between manoeuvres: recentre"
     )
     deadband_rad: float = Field(0.02, ge=0.0, description="closer to centre: no recentring")
+    follow_k: float = Field(
+        1.0,
+        ge=0.0,
+        description="u += this x pan (1/s): the body turns to where the camera looks",
+    )
     handling: Literal["discard", "derotate"] = Field(
         "discard", description="the recentring frames' flow: hold the last decision, or derotate"
     )

@@ -21,7 +21,7 @@ Each frame, after the supervisor: the body's yaw rate for the next interval
 (``source``) sets the feed-forward rate -w; the target angle is the encoder's
 angle plus that rate over the interval. A camera past ``range_rad``, or one off
 centre after the body has driven straight for ``settle_s`` (between
-manoeuvres), is brought back at ``recentre_rate_rad_s`` instead; that motion is
+manoeuvres), is swung back at ``recentre_rate_rad_s`` instead; that motion is
 rotation the camera really makes, so the frame after it is flagged for the
 pipeline to discard (the last decision is held) unless ``handling: derotate``
 leaves it to the tau stage (the platform's omega includes the pan rate).
@@ -33,7 +33,7 @@ laws in the body's frame need: the supervisor passes it as
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from tauframe.config.gaze import GazeConfig
 from tauframe.core.types import CameraAim, Command, Motion
@@ -93,6 +93,15 @@ class Gaze:
             return float(measured)
         return u + (float(measured) - u_prev if u_prev is not None else 0.0)
 
+    def steer(self, command: Command) -> Command:
+        """The law's command in the body's frame: u plus ``follow_k`` x the camera's
+        relative heading, so the body turns towards where the stabilised camera
+        looks (the laws balanced a view that, rigidly mounted, turned with the body)."""
+        k = self.config.follow_k
+        if k == 0.0 or command.v == 0.0:
+            return command
+        return replace(command, u=float(command.u) + k * self._pan)
+
     def aim(self, t: float, command: Command, motion: Motion | None) -> tuple[CameraAim, str]:
         """The pan command for the interval after the command ``command`` was sent."""
         c = self.config
@@ -112,11 +121,12 @@ class Gaze:
         rate = -w
         mode = "stabilise"
         if recentre:
-            # towards the body's heading, no faster than the pan is off (no overshoot)
-            back = -math.copysign(c.recentre_rate_rad_s, self._pan)
-            if dt > 0 and abs(back) * dt > abs(self._pan):
-                back = -self._pan / dt
-            rate, mode = rate + back, "recentre"
+            # stop stabilising and swing back to the body's heading, no faster than the
+            # pan is off (no overshoot): the camera turns with the body meanwhile
+            rate = -math.copysign(c.recentre_rate_rad_s, self._pan)
+            if dt > 0 and abs(rate) * dt > abs(self._pan):
+                rate = -self._pan / dt
+            mode = "recentre"
         elif settled:
             mode = "hold"
         self._recentring = recentre

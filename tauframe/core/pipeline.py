@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from tauframe.config.settings import PipelineConfig, RoiStatistics, SupervisorConfig
 from tauframe.core.faults import Faults
@@ -227,10 +227,15 @@ class Pipeline:
                     discard = gaze.observe(frame.t, frame.motion)
                     self.supervisor.camera_pan = gaze.pan
                 if discard and held is not None:
-                    decision = held  # this flow saw the camera recentre: hold, as sense/act
+                    # this flow saw the camera recentre: hold the decision, as sense/act
+                    # discards, but keep the measured heading (committed turns close on it)
+                    self.supervisor.heading.update(frame.t, frame.motion)
+                    decision = held
                 else:
                     decision = self.supervisor.step(frame.t, p.readings, frame.motion)
                 held = decision
+                if gaze is not None:
+                    decision = replace(decision, command=gaze.steer(decision.command))
                 platform.apply(decision.command)
                 gaze_state = None
                 if gaze is not None:

@@ -56,7 +56,7 @@ def test_gaze_recentres_past_its_range_and_discards_the_frames_that_saw_it() -> 
     modes = [m for _, m, _, _ in got]
     first = modes.index("recentre")
     assert got[first][3] < -0.3  # past the range: recentred, although the body turns
-    assert got[first][0] == pytest.approx(-0.5 + 1.0)  # cancel -0.5, come back at +1
+    assert got[first][0] == pytest.approx(1.0)  # stops cancelling, comes back at 1 rad/s
     # the frame after each recentring step is discarded, no other
     assert [d for _, _, d, _ in got] == [False] + [m == "recentre" for m in modes[:-1]]
     # it keeps recentring all the way back to the centre, not only to the range
