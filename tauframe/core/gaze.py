@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from tauframe.config.gaze import GazeConfig
+from tauframe.config.settings import GazeConfig
 from tauframe.core.types import CameraAim, Command, Motion
 
 

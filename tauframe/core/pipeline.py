@@ -234,17 +234,18 @@ class Pipeline:
                 else:
                     decision = self.supervisor.step(frame.t, p.readings, frame.motion)
                 held = decision
-                if gaze is not None:
-                    decision = replace(decision, command=gaze.steer(decision.command))
-                platform.apply(decision.command)
                 gaze_state = None
                 if gaze is not None:
+                    # the pan command goes first: a robot that moves on its velocity
+                    # command has the camera's for the same interval
+                    decision = replace(decision, command=gaze.steer(decision.command))
                     pan = gaze.pan
                     aim, mode = gaze.aim(frame.t, decision.command, frame.motion)
                     aim_camera = getattr(platform, "aim", None)  # the joint _gaze checked
                     if callable(aim_camera):
                         aim_camera(aim)
                     gaze_state = GazeState(pan, aim.rate, mode, discard)
+                platform.apply(decision.command)
                 if listener is not None:
                     listener(
                         FrameResult(

@@ -71,6 +71,15 @@ class ImuSample:
     omega: FloatArray  # angular velocity in the IMU's (= base) frame, rad/s
 
 
+@dataclass(frozen=True)
+class JointSample:
+    """One joint of a sensor_msgs/JointState: position (rad), velocity (rad/s) or None."""
+
+    stamp_s: float
+    position: float
+    velocity: float | None
+
+
 def stamp_to_s(sec: int, nanosec: int) -> float:
     return float(sec) + float(nanosec) * 1e-9
 
@@ -238,6 +247,23 @@ def odom_of(msg: Any) -> OdomSample:
         yaw_from_quaternion(q.x, q.y, q.z, q.w),
         float(tw.linear.x),
         np.array([tw.angular.x, tw.angular.y, tw.angular.z], dtype=np.float64),
+    )
+
+
+def joint_of(msg: Any, name: str) -> JointSample | None:
+    """The joint ``name`` of a JointState, or None when the message does not carry it
+    (a JointState may list any subset of a robot's joints, in any order)."""
+    names = list(msg.name)
+    if name not in names:
+        return None
+    i = names.index(name)
+    position = list(msg.position)
+    if i >= len(position) or not math.isfinite(float(position[i])):
+        return None
+    velocity = list(msg.velocity)
+    rate = float(velocity[i]) if i < len(velocity) and math.isfinite(float(velocity[i])) else None
+    return JointSample(
+        stamp_to_s(msg.header.stamp.sec, msg.header.stamp.nanosec), float(position[i]), rate
     )
 
 

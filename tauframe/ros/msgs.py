@@ -32,10 +32,14 @@ if TYPE_CHECKING:  # what the fields hold at run time; cyclonedds needs the IDL 
     Float64x9 = list[float]
     Float64x36 = list[float]
     Octets = Any
+    Float64s = list[float]
+    Strings = list[str]
 else:
     Float64x9 = array[float64, 9]
     Float64x36 = array[float64, 36]
     Octets = sequence[uint8]
+    Float64s = sequence[float64]
+    Strings = sequence[str]
 
 _LITTLE = sys.byteorder == "little"
 #: False: the stock cyclonedds (de)serialiser for ``data``, for comparison and benchmarks
@@ -198,6 +202,26 @@ def _serialize(msg: Any, buffer: Any, endianness: Any, use_version_2: Any) -> by
 
 
 @dataclass
+class Float64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
+    """A pan joint's position command (rad), as position controllers of
+    ros2_control take it (``<controller>/commands`` carries Float64MultiArray; a
+    single-joint forward command topic carries this)."""
+
+    data: float64 = 0.0
+
+
+@dataclass
+class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
+    """Joint names with their positions (rad), velocities (rad/s), efforts."""
+
+    header: Header = field(default_factory=Header)
+    name: Strings = field(default_factory=list)
+    position: Float64s = field(default_factory=list)
+    velocity: Float64s = field(default_factory=list)
+    effort: Float64s = field(default_factory=list)
+
+
+@dataclass
 class Image(IdlStruct, typename="sensor_msgs::msg::dds_::Image_"):
     header: Header = field(default_factory=Header)
     height: uint32 = 0
@@ -268,6 +292,12 @@ TYPE_HASHES: dict[str, str] = {
     "geometry_msgs/msg/TwistStamped": (
         "RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64"
     ),
+    "std_msgs/msg/Float64": (
+        "RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a"
+    ),
+    "sensor_msgs/msg/JointState": (
+        "RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e"
+    ),
 }
 
 #: ROS 2 type name -> IDL struct, for the types tauframe puts on the wire
@@ -278,4 +308,6 @@ TYPES: dict[str, type[IdlStruct]] = {
     "nav_msgs/msg/Odometry": Odometry,
     "geometry_msgs/msg/Twist": Twist,
     "geometry_msgs/msg/TwistStamped": TwistStamped,
+    "std_msgs/msg/Float64": Float64,
+    "sensor_msgs/msg/JointState": JointState,
 }

@@ -36,8 +36,14 @@ class Topics(Strict):
     odometry: str | None = Field(None, description="nav_msgs/Odometry (pose, speed, yaw rate)")
     imu: str | None = Field(None, description="sensor_msgs/Imu (angular velocity)")
     cmd_vel: str = Field("/cmd_vel", description="geometry_msgs/Twist or TwistStamped")
+    pan_command: str | None = Field(
+        None, description="std_msgs/Float64: the camera pan joint's position command (rad)"
+    )
+    joint_states: str | None = Field(
+        None, description="sensor_msgs/JointState with the camera pan joint (docs/gaze.md)"
+    )
 
-    @field_validator("image", "odometry", "imu", "cmd_vel")
+    @field_validator("image", "odometry", "imu", "cmd_vel", "pan_command", "joint_states")
     @classmethod
     def _topic(cls, value: str | None) -> str | None:
         return None if value is None else check_topic(value)
@@ -100,3 +106,6 @@ class Wire(Strict):
         "twist", description="twist_stamped for ros2_control controllers that expect it"
     )
     dds: DdsSettings = Field(default_factory=DdsSettings)
+    pan_joint: str = Field(
+        "camera_pan", description="the pan joint's name in sensor_msgs/JointState"
+    )

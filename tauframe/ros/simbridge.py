@@ -6,7 +6,11 @@ of the simulated robot (``{type: pybullet, ...}``), which it builds through the
 registry and drives through the Platform protocol only (frames, apply, metrics).
 Each frame goes out as sensor_msgs/Image (plus nav_msgs/Odometry and sensor_msgs/Imu
 from the simulator's truth), each received Twist is applied, and the episode's
-metrics are printed (and written to ``--out``) at the end.
+metrics are printed (and written to ``--out``) at the end. A simulated camera pan
+joint (``platform.sim.camera.pan.enabled``) is exposed as a ROS 2 pan-tilt unit is:
+its state on ``topics.joint_states`` (sensor_msgs/JointState, joint
+``pan_joint``), its position command taken from ``topics.pan_command``
+(std_msgs/Float64), reached by the next frame within the joint's limits.
 
 ``tauframe run CONFIG`` in another process (or a ROS 2 node on another machine)
 is then the robot's brain; nothing but DDS samples passes between them. In
@@ -25,10 +29,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from pydantic import BaseModel, ValidationError
 
 from tauframe.core.stages import Platform
-from tauframe.core.types import Command, Frame
+from tauframe.core.types import CameraAim, Command, Frame
 from tauframe.errors import ConfigError, UserError
 from tauframe.ros.convert import camera_from_base, quaternion_from_yaw, s_to_stamp
 from tauframe.ros.settings import Wire
@@ -120,13 +125,24 @@ class Bridge:
             self._imu = session.writer(t.imu, msgs.Imu, state) if t.imu else None
             cmd_type = msgs.TwistStamped if w.cmd_type == "twist_stamped" else msgs.Twist
             self._cmd = session.reader(t.cmd_vel, cmd_type, w.qos.cmd_vel)
+            panned = bool(getattr(self.platform, "pan_joint", False))
+            self._joints = (
+                session.writer(t.joint_states, msgs.JointState, state)
+                if panned and t.joint_states
+                else None
+            )
+            self._pan = (
+                session.reader(t.pan_command, msgs.Float64, w.qos.cmd_vel)
+                if panned and t.pan_command
+                else None
+            )
             with self.platform as sim:
                 self._connect()
                 self._loop(sim)
                 metrics = dict(sim.metrics())
         finally:
             # writers keep their topic and participant alive: drop them before closing
-            for name in ("_image", "_odom", "_imu", "_cmd"):
+            for name in ("_image", "_odom", "_imu", "_cmd", "_joints", "_pan"):
                 self.__dict__.pop(name, None)
             session.close()
         return {**metrics, **self.stats, "robot_lost": self.robot_lost}
@@ -178,6 +194,31 @@ class Bridge:
                 latest = self._take()
                 command = latest if latest is not None else command
             sim.apply(command)
+            self._aim(sim, frame)
+
+    def _aim(self, sim: Platform, frame: Frame) -> None:
+        """The newest pan position command, as a ramp that reaches it by the next
+        frame (the joint's own rate and acceleration limits still apply)."""
+        if self._pan is None:
+            return
+        samples = self._pan.take()
+        if not samples and self.lockstep:
+            # sent just before the velocity command that answered this frame
+            self._pan.wait(0.05)
+            samples = self._pan.take()
+        if not samples:
+            return
+        self.stats["pan_commands_received"] = self.stats.get("pan_commands_received", 0) + len(
+            samples
+        )
+        target = float(samples[-1].data)
+        if not math.isfinite(target):
+            return
+        pan = frame.motion.pan if frame.motion is not None else None
+        fps = getattr(getattr(getattr(sim, "config", None), "camera", None), "fps", None)
+        dt = 1.0 / fps if isinstance(fps, int | float) and fps > 0 else 0.0
+        rate = (target - pan) / dt if pan is not None and dt > 0 else 0.0
+        getattr(sim, "aim")(CameraAim(rate, target))  # noqa: B009 (pan_joint checked)
 
     def _take(self) -> Command | None:
         samples = self._cmd.take()
@@ -206,6 +247,15 @@ class Bridge:
         sec, ns = s_to_stamp(frame.t)
         stamp = msgs.Time(sec, ns)
         omega_base = self.R_cam_base.T @ frame.omega if frame.omega is not None else None
+        motion = frame.motion
+        pan = motion.pan if motion is not None else None
+        if omega_base is not None and pan is not None:
+            # the camera's omega includes the pan: the body's is without it
+            c, s = math.cos(pan), math.sin(pan)
+            base_from_head = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            omega_base = base_from_head @ omega_base
+            if motion is not None and motion.pan_rate is not None:
+                omega_base[2] -= motion.pan_rate
         truth = frame.truth
         if self._odom is not None and truth is not None and truth.x is not None:
             yaw = truth.yaw or 0.0
@@ -218,7 +268,7 @@ class Bridge:
                     msgs.PoseWithCovariance(msgs.Pose(msgs.Point(truth.x, truth.y or 0.0, 0.0), q)),
                     msgs.TwistWithCovariance(
                         msgs.Twist(
-                            msgs.Vector3(truth.v_forward or 0.0, 0.0, 0.0),
+                            msgs.Vector3(self._speed(truth, pan), 0.0, 0.0),
                             msgs.Vector3(0.0, 0.0, wz),
                         )
                     ),
@@ -231,8 +281,20 @@ class Bridge:
                     angular_velocity=msgs.Vector3(*(float(v) for v in omega_base)),
                 )
             )
+        if self._joints is not None and pan is not None and motion is not None:
+            rate = [float(motion.pan_rate)] if motion.pan_rate is not None else []
+            self._joints.write(
+                msgs.JointState(msgs.Header(stamp, w.frames.base), [w.pan_joint], [pan], rate)
+            )
         self._image.write(self._image_msg(frame, msgs.Header(stamp, w.frames.camera)))
         self.stats["frames_published"] += 1
+
+    @staticmethod
+    def _speed(truth: Any, pan: float | None) -> float:
+        """The body's forward speed: along the optical axis for a fixed camera (as
+        before), the simulator's body speed when the camera pans off the body's axis."""
+        speed = getattr(truth, "speed", None) if pan is not None else None
+        return float(speed) if speed is not None else float(truth.v_forward or 0.0)
 
     def _image_msg(self, frame: Frame, header: Any) -> Any:
         from tauframe.ros import msgs

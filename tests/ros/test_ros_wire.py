@@ -126,6 +126,17 @@ def cases() -> dict[str, tuple[Any, Any]]:
         ),
         "nav_msgs/msg/Odometry": (odom_d, odom_r),
         "sensor_msgs/msg/Imu": (imu_d, imu_r),
+        "std_msgs/msg/Float64": (msgs.Float64(-0.375), R["std_msgs/msg/Float64"](data=-0.375)),
+        "sensor_msgs/msg/JointState": (
+            msgs.JointState(_dds_header("base_link"), ["pan", "tilt"], [0.5, -0.25], [1.5], []),
+            R["sensor_msgs/msg/JointState"](
+                header=_ros_header("base_link"),
+                name=["pan", "tilt"],
+                position=np.array([0.5, -0.25]),
+                velocity=np.array([1.5]),
+                effort=np.array([], dtype=np.float64),
+            ),
+        ),
     }
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any, Protocol
 
 from tauframe.errors import UserError
-from tauframe.ros.convert import ImuSample, OdomSample, RawImage
+from tauframe.ros.convert import ImuSample, JointSample, OdomSample, RawImage
 
 from .config import JackalConfig
 
@@ -30,8 +30,15 @@ class Backend(Protocol):
 
     def take_imu(self) -> list[ImuSample]: ...
 
+    def take_joints(self) -> list[JointSample]:
+        """The camera pan joint's states received since the last call (none without
+        ``topics.joint_states``)."""
+
     def publish(self, v: float, u: float, stamp_s: float) -> None:
         """Send one velocity command; called from the main and the watchdog thread."""
+
+    def publish_pan(self, angle: float) -> None:
+        """Send the pan joint's position command (needs ``topics.pan_command``)."""
 
     def flush(self, timeout_s: float) -> None:
         """Wait (bounded) until the last command was delivered to reliable readers."""

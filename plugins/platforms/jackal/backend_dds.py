@@ -13,9 +13,11 @@ from typing import Any
 from tauframe.ros import dds, msgs
 from tauframe.ros.convert import (
     ImuSample,
+    JointSample,
     OdomSample,
     RawImage,
     imu_of,
+    joint_of,
     odom_of,
     raw_image_of,
     s_to_stamp,
@@ -34,6 +36,8 @@ class DdsBackend:
         self._odom: dds.Reader | None = None
         self._imu: dds.Reader | None = None
         self._cmd: Any = None
+        self._joints: dds.Reader | None = None
+        self._pan: Any = None
 
     def open(self) -> None:
         c = self.config
@@ -47,10 +51,15 @@ class DdsBackend:
             self._imu = session.reader(c.topics.imu, msgs.Imu, c.qos.state)
         cmd_type = msgs.TwistStamped if c.cmd_type == "twist_stamped" else msgs.Twist
         self._cmd = session.writer(c.topics.cmd_vel, cmd_type, c.qos.cmd_vel)
+        if c.topics.joint_states is not None:
+            self._joints = session.reader(c.topics.joint_states, msgs.JointState, c.qos.state)
+        if c.topics.pan_command is not None:
+            self._pan = session.writer(c.topics.pan_command, msgs.Float64, c.qos.cmd_vel)
 
     def close(self) -> None:
         with self._lock:
             self._image = self._odom = self._imu = self._cmd = None
+            self._joints = self._pan = None
             if self._session is not None:
                 self._session.close()
             self._session = None
@@ -72,6 +81,17 @@ class DdsBackend:
 
     def take_imu(self) -> list[ImuSample]:
         return [imu_of(m) for m in self._imu.take()] if self._imu is not None else []
+
+    def take_joints(self) -> list[JointSample]:
+        if self._joints is None:
+            return []
+        got = (joint_of(m, self.config.pan_joint) for m in self._joints.take())
+        return [j for j in got if j is not None]
+
+    def publish_pan(self, angle: float) -> None:
+        with self._lock:
+            if self._pan is not None:
+                self._pan.write(msgs.Float64(float(angle)))
 
     def publish(self, v: float, u: float, stamp_s: float) -> None:
         twist = msgs.Twist(msgs.Vector3(v, 0.0, 0.0), msgs.Vector3(0.0, 0.0, u))
@@ -101,6 +121,8 @@ class DdsBackend:
                     ("odometry", c.topics.odometry),
                     ("imu", c.topics.imu),
                     ("cmd_vel", c.topics.cmd_vel),
+                    ("pan_command", c.topics.pan_command),
+                    ("joint_states", c.topics.joint_states),
                 )
                 if topic is not None
             },

@@ -22,9 +22,11 @@ from typing import Any
 
 from tauframe.ros.convert import (
     ImuSample,
+    JointSample,
     OdomSample,
     RawImage,
     imu_of,
+    joint_of,
     odom_of,
     raw_image_of,
     s_to_stamp,
@@ -55,6 +57,9 @@ class RclpyBackend:
         self._thread: threading.Thread | None = None
         self._stamped = config.cmd_type == "twist_stamped"
         self._twist_type: Any = None
+        self._joints: collections.deque[Any] = collections.deque(maxlen=config.qos.state.depth)
+        self._pan_publisher: Any = None
+        self._float64: Any = None
 
     # --- ROS plumbing ------------------------------------------------------------
 
@@ -117,6 +122,18 @@ class RclpyBackend:
         self._publisher = node.create_publisher(
             self._twist_type, p["cmd_vel_topic"], self._qos(c.qos.cmd_vel)
         )
+        if c.topics.joint_states is not None:
+            node.create_subscription(
+                sensor.JointState,
+                c.topics.joint_states,
+                self._joints.append,
+                self._qos(c.qos.state),
+            )
+        if c.topics.pan_command is not None:
+            self._float64 = _import("std_msgs.msg").Float64
+            self._pan_publisher = node.create_publisher(
+                self._float64, c.topics.pan_command, self._qos(c.qos.cmd_vel)
+            )
         self._executor = executors.SingleThreadedExecutor(context=self._context)
         self._executor.add_node(node)
         self._thread = threading.Thread(target=self._spin, name="tauframe-rclpy", daemon=True)
@@ -133,6 +150,7 @@ class RclpyBackend:
         rclpy = _import("rclpy")
         with self._lock:
             self._publisher = None
+            self._pan_publisher = None
         if self._executor is not None:
             self._executor.shutdown()
         if self._node is not None:
@@ -174,6 +192,23 @@ class RclpyBackend:
         while self._imu:
             out.append(imu_of(self._imu.popleft()))
         return out
+
+    def take_joints(self) -> list[JointSample]:
+        out = []
+        while self._joints:
+            j = joint_of(self._joints.popleft(), self.config.pan_joint)
+            if j is not None:
+                out.append(j)
+        return out
+
+    def publish_pan(self, angle: float) -> None:
+        if self._float64 is None:
+            return
+        msg = self._float64()
+        msg.data = float(angle)
+        with self._lock:
+            if self._pan_publisher is not None:
+                self._pan_publisher.publish(msg)
 
     def publish(self, v: float, u: float, stamp_s: float) -> None:
         if self._twist_type is None:

@@ -18,7 +18,16 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import BaseModel
 
-from tauframe.core.types import CameraModel, Command, Frame, Motion, Truth, camera_for, size_change
+from tauframe.core.types import (
+    CameraAim,
+    CameraModel,
+    Command,
+    Frame,
+    Motion,
+    Truth,
+    camera_for,
+    size_change,
+)
 from tauframe.errors import DataError
 from tauframe.ros.convert import OdomSample, OmegaWindow, camera_from_base, grey_of
 
@@ -49,6 +58,11 @@ class JackalPlatform:
         self._omega = OmegaWindow()
         self._last_stamp: float | None = None
         self._open = False
+        #: a camera pan joint the gaze can steer: its command topic is configured
+        self.pan_joint = config.topics.pan_command is not None
+        self._pan: tuple[float, float | None] | None = None  # (angle, rate) last reported
+        self._pan_t: float | None = None
+        self.pan_commands_sent = 0
 
     # --- life cycle --------------------------------------------------------------
 
@@ -150,13 +164,32 @@ class JackalPlatform:
             if self.omega_source == "imu":
                 self._omega.add(imu.omega)
         omega_base = self._omega.take() if self.omega_source != "none" else None
+        pan, pan_rate = self._joint()
         omega = None if omega_base is None else self.R_cam_base @ omega_base
+        if omega_base is not None and pan is not None:
+            # the camera pans about base z: base -> pan head -> mounting, plus the pan rate
+            c, s = math.cos(pan), math.sin(pan)
+            head_from_base = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+            spin = omega_base + np.array([0.0, 0.0, pan_rate or 0.0])
+            omega = self.R_cam_base @ head_from_base @ spin
         last = self._odom
         truth = None if last is None else Truth(x=last.x, y=last.y, yaw=last.yaw, v_forward=last.v)
         yaw_rate = None if omega_base is None else float(omega_base[2])
         heading = None if last is None else float(last.yaw)
-        motion = None if yaw_rate is None and heading is None else Motion(yaw_rate, heading)
-        return omega, truth, motion
+        if yaw_rate is None and heading is None and pan is None:
+            return omega, truth, None
+        return omega, truth, Motion(yaw_rate, heading, pan, pan_rate)
+
+    def _joint(self) -> tuple[float | None, float | None]:
+        """The pan joint's last reported angle and rate (the rate from successive
+        positions where the JointState carries no velocity)."""
+        for j in self.backend.take_joints():
+            rate = j.velocity
+            if rate is None and self._pan is not None and self._pan_t is not None:
+                dt = j.stamp_s - self._pan_t
+                rate = (j.position - self._pan[0]) / dt if dt > 0 else self._pan[1]
+            self._pan, self._pan_t = (j.position, rate), j.stamp_s
+        return self._pan if self._pan is not None else (None, None)
 
     # --- commands ----------------------------------------------------------------
 
@@ -166,6 +199,15 @@ class JackalPlatform:
         u = min(max(command.u, -c.max_u), c.max_u)
         self.backend.publish(v, u, self._cmd_stamp())
         self.commands_sent += 1
+
+    def aim(self, aim: CameraAim) -> None:
+        """The gaze's pan command, as a position (the pan unit's own controller
+        follows it): the angle to reach by the next frame, else the last reported."""
+        angle = aim.angle
+        if angle is None:
+            angle = self._pan[0] if self._pan is not None else 0.0
+        self.backend.publish_pan(angle)
+        self.pan_commands_sent += 1
 
     def facts(self) -> Mapping[str, Any]:
         c = self.config
@@ -184,6 +226,7 @@ class JackalPlatform:
             "frames_received": self.frames_received,
             "images_dropped": self.backend.dropped,
             "commands_sent": self.commands_sent,
+            "pan_commands_sent": self.pan_commands_sent,
             "watchdog_stops": self.watchdog.stops,
             "odometry_distance_m": round(self.distance_m, 4) if self._odom else None,
             "mean_speed_mps": round(float(np.mean(self._speeds)), 4) if self._speeds else None,
