@@ -12,7 +12,10 @@
 # windows. What differs from corridor_L.yaml: sense_act.enabled false; the pan joint
 # (platform.camera.pan) and the gaze section; the gains scaled by the sense/act duty
 # cycle (0.25 / 0.65 = 0.385), since a continuous law acts on every frame where
-# sense/act acted a third of the time (docs/ablations.md, continuous_k038).
+# sense/act acted a third of the time (docs/ablations.md, continuous_k038); each
+# decision from the per-ROI median of the last 0.4 s of readings
+# (supervisor.sense_act.window_s, as a sense window averaged them); r from the focus
+# of expansion (a stabilised camera does not look where the body goes).
 version: 1
 seed: 0
 platform:
@@ -49,10 +52,10 @@ controllers:
     pairs:
       - {left: fl, right: fr, k: 0.5}
       - {left: l, right: r, k: 0.385}
-gaze: {enabled: true, source: auto, range_rad: 0.9, recentre_rate_rad_s: 1.5, settle_s: 0.5, handling: discard}
+gaze: {enabled: true, source: motion, range_rad: 0.9, recentre_rate_rad_s: 1.5, settle_s: 0.5, handling: discard}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
-  sense_act: {enabled: false}
+  sense_act: {enabled: false, window_s: 0.4}
   classify: {turn_tau_s: 4.0}
   blind: {action: slow, speed: 0.3}
   rules:

@@ -35,7 +35,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from tauframe.core.geometry import Centre, Form, centre_point, flow_terms
-from tauframe.core.types import CameraModel, FloatArray, Flow
+from tauframe.core.types import CameraModel, FloatArray, Flow, Frame
 
 
 class FoeSettings(BaseModel):
@@ -73,10 +73,11 @@ class CentreConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    centre: Literal["principal_point", "image_centre", "foe"] = Field(
+    centre: Literal["principal_point", "image_centre", "foe", "pan"] = Field(
         "principal_point",
         description="r from here; the paper used the image centre; foe: the focus of"
-        " expansion of the (derotated) flow, principal point as prior and fallback",
+        " expansion of the (derotated) flow, principal point as prior and fallback;"
+        " pan: where the body heads in a camera on a pan joint (docs/gaze.md)",
     )
     foe: FoeSettings = Field(default_factory=FoeSettings, description="centre: foe")
     derotate: bool = Field(False, description="subtract rotational flow when omega is known")
@@ -156,6 +157,7 @@ class FoeCentre:
         self.centre = centre
         self.settings = settings
         self.foe: FloatArray | None = None  # the FOE used for the last frame
+        self.pan: float | None = None  # centre: pan, the joint's angle at this frame
 
     def terms(
         self, flow: Flow, camera: CameraModel, form: Form, omega: FloatArray | None
@@ -165,6 +167,9 @@ class FoeCentre:
         fallback."""
         fixed: Centre = "image_centre" if self.centre == "image_centre" else "principal_point"
         r, v = flow_terms(flow, camera, fixed, form, omega)
+        if self.centre == "pan" and self.pan is not None:
+            # a camera panned left of the body sees the body's heading to the right
+            return r - np.array([camera.fx * math.tan(self.pan), 0.0]), v
         if self.centre != "foe" or not len(flow):
             return r, v
         s = self.settings
@@ -203,6 +208,12 @@ class Centred:
     def __init__(self, config: CentreConfig) -> None:
         self.config = config
         self.centre = FoeCentre(config.centre, config.foe)
+
+    def observe(self, frame: Frame) -> None:
+        """``centre: pan`` reads the pan joint's encoder (``Frame.motion.pan``): with the
+        camera turned by it, the body's translation images fx tan(pan) off centre."""
+        if self.config.centre == "pan":
+            self.centre.pan = frame.motion.pan if frame.motion is not None else None
 
     def terms(
         self, flow: Flow, camera: CameraModel, omega: FloatArray | None, form: Form

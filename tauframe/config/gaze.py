@@ -18,10 +18,14 @@ class GazeConfig(Strict):
     """Steer a pan joint so the camera does not rotate with the body (docs/gaze.md).
 
     The body's yaw rate for the next interval comes from ``source``: ``command``
-    (the u just sent: exact for a kinematic robot, blind to slip), ``motion`` (the
-    gyro or odometry rate the platform measured over the last interval: one frame
-    late, but what a skidding robot really did), ``auto`` (the command plus the
-    slip the gyro measured over the last interval; the command without a gyro).
+    (the u just sent: exact for a kinematic robot, blind to slip and to a dynamic
+    body's lag), ``motion`` (the default: the gyro or odometry rate the platform
+    measured over the last interval: one frame late, but what the body really did;
+    the command where nothing is measured), ``auto`` (the command plus the slip the
+    gyro measured over the last interval). A skid-steer body answers a step in u
+    over several frames, so a command-led camera turns before the body does and
+    its flow rotates (measured: the straight corridor failed with ``auto`` and
+    succeeded with ``motion``, docs/gaze.md).
     The camera is brought back towards the body's heading (``recentre``) when it
     passes ``range_rad`` or once the body has driven straight for ``settle_s``; the
     frames whose flow saw that motion are ``discard``-ed (the last decision is held)
@@ -38,7 +42,7 @@ class GazeConfig(Strict):
 
     enabled: bool = Field(False, description="steer the camera's pan joint (needs one)")
     source: Literal["auto", "motion", "command"] = Field(
-        "auto", description="the body yaw rate to cancel"
+        "motion", description="the body yaw rate to cancel"
     )
     range_rad: float = Field(
         0.9, gt=0.0, description="recentre when the pan passes this (inside the joint's range)"

@@ -128,6 +128,12 @@ class SenseAct(Strict):
         0.75, gt=0.0, le=1.0, description="fraction of u x act_s that ends an act phase"
     )
     max_act_s: float = Field(1.5, gt=0.0, description="longest act phase (act_until: heading)")
+    window_s: float = Field(
+        0.0,
+        ge=0.0,
+        description="enabled: false only: decide on the per-ROI median of the last"
+        " window_s of readings (0: each frame's own; tauframe/core/window.py)",
+    )
 
     @model_validator(mode="after")
     def _act_bounds(self) -> SenseAct:

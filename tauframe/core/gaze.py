@@ -88,7 +88,7 @@ class Gaze:
         u = float(command.u)
         u_prev, self._u_prev = self._u_prev, u
         if src == "command" or measured is None:
-            return u if src != "motion" else 0.0
+            return u
         if src == "motion":
             return float(measured)
         return u + (float(measured) - u_prev if u_prev is not None else 0.0)

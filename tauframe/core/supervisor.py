@@ -37,6 +37,7 @@ from tauframe.core.classify import (
 from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery, choose_direction
 from tauframe.core.stages import Controller
 from tauframe.core.types import Command, ControlState, Motion, Readings
+from tauframe.core.window import ReadingWindow
 
 __all__ = ["ENVIRONMENTS", "Decision", "Supervisor", "average_readings", "classify", "usable"]
 
@@ -93,6 +94,7 @@ class Supervisor:
         #: a stabilised camera's heading relative to the body (tauframe/core/gaze.py),
         #: passed to the laws as ``state.extras["camera_pan"]``; None: a fixed camera
         self.camera_pan: float | None = None
+        self._window_c = ReadingWindow(config.sense_act.window_s)  # continuous only
 
     # -- classification and selection ------------------------------------------------
     def history(self, t: float) -> History | None:
@@ -217,7 +219,7 @@ class Supervisor:
     def _step(self, t: float, readings: Readings) -> Decision:
         phase, cycle, frac = self.phase(t)
         if phase == "continuous":
-            return self.decide(t, readings, phase)
+            return self.decide(t, self._window_c.add(t, readings), phase)
         if phase == "sense" and self._act_continues(t, cycle):
             assert self._held is not None
             return self._held

@@ -104,6 +104,8 @@ STABILISED = [
     "supervisor.sense_act.enabled=false",
     "platform.camera.pan.enabled=true",
     "gaze.enabled=true",
+    "gaze.source=command",
+    "gaze.follow_k=0.0",
     "tau.centre=foe",
     "tau.foe.smoothing=1.0",
 ]

@@ -39,19 +39,20 @@ def _drive(
 
 
 def test_gaze_cancels_the_commanded_turn_and_corrects_a_measured_slip() -> None:
-    got = _drive(Gaze(GazeConfig(enabled=True)), [0.2] * 10)
+    got = _drive(Gaze(GazeConfig(enabled=True, source="command")), [0.2] * 10)
     assert [r for r, *_ in got] == pytest.approx([-0.2] * 10)  # kinematic: exact
     assert all(m == "stabilise" and not d for _, m, d, _ in got)
-    slipping = _drive(Gaze(GazeConfig(enabled=True)), [0.2] * 10, slip=0.6)
+    slipping = _drive(Gaze(GazeConfig(enabled=True, source="auto")), [0.2] * 10, slip=0.6)
     # the first frame only has the command; from the second the gyro's slip corrects it
     assert slipping[0][0] == pytest.approx(-0.2)
     assert [r for r, *_ in slipping[2:]] == pytest.approx([-0.12] * 8)
-    late = _drive(Gaze(GazeConfig(enabled=True, source="motion")), [0.2] * 4)
+    late = _drive(Gaze(GazeConfig(enabled=True)), [0.2] * 4)  # the default: the gyro
     assert [r for r, *_ in late] == pytest.approx([0.0, -0.2, -0.2, -0.2])  # a frame late
+    assert GazeConfig().source == "motion"
 
 
 def test_gaze_recentres_past_its_range_and_discards_the_frames_that_saw_it() -> None:
-    cfg = GazeConfig(enabled=True, range_rad=0.3, recentre_rate_rad_s=1.0)
+    cfg = GazeConfig(enabled=True, source="command", range_rad=0.3, recentre_rate_rad_s=1.0)
     got = _drive(Gaze(cfg), [0.5] * 12)  # the camera reaches -0.3 rad after 0.6 s
     modes = [m for _, m, _, _ in got]
     first = modes.index("recentre")
@@ -153,3 +154,20 @@ def test_pipeline_aims_the_camera_and_passes_its_pan_to_the_laws() -> None:
     assert set(_Turning.seen) == {0.0}  # no encoder here: the gaze's pan, 0
     with pytest.raises(ConfigError, match=r"g.yaml: gaze.enabled: the platform has no camera pan"):
         Pipeline(_config(reg, "synthetic"), reg, "g.yaml").run()
+
+
+def test_continuous_window_decides_on_the_median_of_its_readings() -> None:
+    from tauframe.core.types import RoiReading
+    from tauframe.core.window import ReadingWindow
+
+    w = ReadingWindow(0.2)
+    values = [5.0, 0.6, 5.2, None, 5.4]  # one outlier, one frame without a reading
+    got = [
+        w.add(k * 0.1, {"c": RoiReading("c", v, 8 if v is not None else 2)})
+        for k, v in enumerate(values)
+    ]
+    # a window of 0.2 s holds three frames: once it is full, the outlier does not decide
+    assert [g["c"].value for g in got] == pytest.approx([5.0, 2.8, 5.0, 2.9, 5.3])
+    assert got[2]["c"].count == 8
+    raw = {"c": RoiReading("c", 0.6, 8)}
+    assert ReadingWindow(0.0).add(0.0, raw) is raw  # off: this frame's own

@@ -192,3 +192,26 @@ def test_reject_deg_drops_features_off_the_translational_field(kind: str) -> Non
     # radial drops the outliers that move towards the centre already (negative tau)
     assert dropped[15.0] - dropped[None] > 20
     assert spread[15.0] < 0.05 < 0.1 < spread[None]  # magnitude: 3 % vs 20 %
+
+
+def test_pan_centre_is_where_the_body_heads_in_a_panned_camera() -> None:
+    """centre: pan measures r from fx tan(pan) right of the principal point (a camera
+    panned left of the body sees the body's heading to its right)."""
+    import math
+
+    from tauframe.plugins.tau.foe import CentreConfig, Centred
+
+    from tauframe.core.types import CameraModel, Flow, Frame, Motion
+
+    cam = CameraModel.from_hfov(320, 240, 1.518)
+    pts = np.array([[100.0, 50.0], [250.0, 200.0]])
+    flow = Flow(np.arange(2), pts, pts + 1.0, np.ones((2, 2)), np.ones(2, bool), 0.1)
+    stage = Centred(CentreConfig(centre="pan"))
+    image = np.zeros((240, 320), np.uint8)
+    stage.observe(Frame(0, 0.0, image, cam, motion=Motion(pan=0.2)))
+    r, _ = stage.terms(flow, cam, None, "forward")
+    r0, _ = Centred(CentreConfig()).terms(flow, cam, None, "forward")
+    assert (r0 - r)[:, 0] == pytest.approx([cam.fx * math.tan(0.2)] * 2)
+    assert (r0 - r)[:, 1] == pytest.approx([0.0, 0.0])
+    stage.observe(Frame(1, 0.1, image, cam))  # no encoder: the principal point
+    assert stage.terms(flow, cam, None, "forward")[0] == pytest.approx(r0)

@@ -1,0 +1,45 @@
+"""A sliding window of ROI readings for continuous control.
+
+Why: under sense/act a decision is taken from the average of a sense window's
+frames, so one frame's outlier (a few features near the focus of expansion reading
+0.6 s in the central ROI) does not turn the robot. Continuous control decides on
+every frame; with ``supervisor.sense_act.window_s`` it decides on the per-ROI
+median of the readings of the last ``window_s`` seconds instead, which is only
+sound when those readings carry no rotation (derotated, or from a stabilised
+camera, docs/gaze.md): the median then follows the robot with a lag of half the
+window and ignores up to half the frames being wrong.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections import deque
+
+from tauframe.core.classify import usable
+from tauframe.core.types import Readings, RoiReading
+
+
+class ReadingWindow:
+    def __init__(self, window_s: float) -> None:
+        self.window_s = window_s
+        self._frames: deque[tuple[float, Readings]] = deque()
+
+    def add(self, t: float, readings: Readings) -> Readings:
+        """This frame's readings joined to the window: the per-ROI median of the usable
+        values (None if the window has none) and the median feature count."""
+        if self.window_s <= 0.0:
+            return readings
+        self._frames.append((t, readings))
+        while self._frames and self._frames[0][0] < t - self.window_s - 1e-9:
+            self._frames.popleft()
+        window = [r for _, r in self._frames]
+        names: dict[str, None] = {}
+        for r in window:
+            names.update(dict.fromkeys(r))
+        out: dict[str, RoiReading] = {}
+        for name in names:
+            values = [v for r in window if (v := usable(r, name)) is not None]
+            counts = [r[name].count for r in window if name in r]
+            value = statistics.median(values) if values else None
+            out[name] = RoiReading(name, value, round(statistics.median(counts)) if counts else 0)
+        return out
