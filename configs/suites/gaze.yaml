@@ -34,7 +34,11 @@ variants:
     tau: {type: radial, form: midpoint, derotate: true}
   active: {}
   active_derot: {tau.derotate: true}
-grid:
+# the body's yaw rate for the gaze matched to the body: the kinematic unicycle turns
+# exactly at the commanded u (a gyro is a frame late); a skid-steer body answers u
+# over several frames, so only its gyro says what it did (docs/gaze.md)
+zip:
   platform.robot.model: [unicycle, skid_steer]
+  gaze.source: [command, motion]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
 metrics: [success, time_to_goal_s, centering_rms_m, tau_err_l_turning, tau_err_r_turning, tau_err_fl_turning]
