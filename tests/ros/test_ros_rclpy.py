@@ -103,3 +103,39 @@ def test_rclpy_newest_image_wins_and_drops_are_counted(monkeypatch: Any) -> None
         frame = next(platform.frames())
     assert frame.t == 3.0
     assert platform.metrics()["images_dropped"] == 2
+
+
+def test_rclpy_pan_joint_command_and_state(monkeypatch: Any) -> None:
+    """The pan joint through the rclpy backend: JointState in (the named joint, its
+    rate from successive positions without a velocity), Float64 position out, and the
+    camera-frame omega with the pan rate added to the IMU's."""
+    world, platform = make(
+        monkeypatch,
+        topics={"imu": "/imu", "pan_command": "/ptu/pan", "joint_states": "/joint_states"},
+    )
+    from support import fake_rclpy as fake
+
+    from tauframe.core.types import CameraAim
+
+    assert platform.pan_joint
+    with platform:
+        frames = platform.frames()
+        got = []
+        for k, pan in enumerate([0.0, -0.05]):
+            js = fake.JointState(name=["tilt", "camera_pan"], position=[0.3, pan])
+            js.header.stamp.sec = k
+            imu = fake.Imu()
+            imu.angular_velocity.z = 0.05
+            world.deliver("/joint_states", js)
+            world.deliver("/imu", imu)
+            time.sleep(0.05)
+            world.deliver("/camera/image_raw", ros_image(fake, 7 + k))
+            got.append(next(frames))
+            platform.aim(CameraAim(-0.05, pan - 0.05))
+    assert got[1].motion is not None
+    assert got[1].motion.pan == pytest.approx(-0.05)
+    assert got[1].motion.pan_rate == pytest.approx(-0.05)  # 0.05 rad over 1 s
+    assert got[1].omega is not None and abs(got[1].omega[1]) < 1e-9  # body + pan = 0
+    pubs = {p.topic: p for p in world.node.publishers}
+    assert [m.data for m in pubs["/ptu/pan"].published] == pytest.approx([-0.05, -0.1])
+    assert pubs["/ptu/pan"].msg_type is fake.Float64

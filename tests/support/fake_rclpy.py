@@ -132,6 +132,20 @@ class Imu:
 
 
 @dataclass
+class JointState:
+    header: Header = field(default_factory=Header)
+    name: list[str] = field(default_factory=list)
+    position: list[float] = field(default_factory=list)
+    velocity: list[float] = field(default_factory=list)
+    effort: list[float] = field(default_factory=list)
+
+
+@dataclass
+class Float64:
+    data: float = 0.0
+
+
+@dataclass
 class Image:
     header: Header = field(default_factory=Header)
     height: int = 0
@@ -297,8 +311,15 @@ def install(monkeypatch: Any, world: FakeRclpyWorld) -> None:
         DurabilityPolicy=DurabilityPolicy,
     )
     module("rclpy.duration", Duration=Duration)
-    for pkg in ("sensor_msgs", "nav_msgs", "geometry_msgs"):
+    for pkg in ("sensor_msgs", "nav_msgs", "geometry_msgs", "std_msgs"):
         module(pkg)
-    module("sensor_msgs.msg", Image=Image, CompressedImage=CompressedImage, Imu=Imu)
+    module(
+        "sensor_msgs.msg",
+        Image=Image,
+        CompressedImage=CompressedImage,
+        Imu=Imu,
+        JointState=JointState,
+    )
+    module("std_msgs.msg", Float64=Float64)
     module("nav_msgs.msg", Odometry=Odometry)
     module("geometry_msgs.msg", Twist=Twist, TwistStamped=TwistStamped, Vector3=Vector3)
