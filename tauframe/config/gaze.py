@@ -38,6 +38,13 @@ class GazeConfig(Strict):
     the heading drift (measured: a collision after 7 s in a 12 m corridor). The
     command's u gets ``follow_k`` x the camera's heading relative to the body, so
     the law's imbalance sets the heading off the camera's and the body follows.
+
+    ``turn_with_body``: while the supervisor's class is ``turn`` (a corner), a
+    camera held on the old heading keeps looking at the end wall while the body
+    turns away, and ``follow_k`` would pull the body back to it (measured: L
+    corners ended at the end wall). So in a turn the gaze recentres and the camera
+    then turns with the body, as a fixed camera does; stabilisation resumes when
+    the class is no longer ``turn``.
     """
 
     enabled: bool = Field(False, description="steer the camera's pan joint (needs one)")
@@ -59,6 +66,10 @@ class GazeConfig(Strict):
         1.0,
         ge=0.0,
         description="u += this x pan (1/s): the body turns to where the camera looks",
+    )
+    turn_with_body: bool = Field(
+        True,
+        description="in a turn (class 'turn'): recentre and turn with the body, no follow_k",
     )
     handling: Literal["discard", "derotate"] = Field(
         "discard", description="the recentring frames' flow: hold the last decision, or derotate"

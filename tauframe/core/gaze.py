@@ -43,7 +43,7 @@ from tauframe.core.types import CameraAim, Command, Motion
 class GazeState:
     """What the gaze did at a frame, for the run log: the camera's heading relative
     to the body (rad, left positive), the rate commanded for the next interval, the
-    mode (``stabilise``, ``recentre``, ``hold``), and whether this frame's flow saw a
+    mode (``stabilise``, ``recentre``, ``hold``, ``turn``), and whether this frame's flow saw a
     recentring (``discard``)."""
 
     pan: float
@@ -93,19 +93,28 @@ class Gaze:
             return float(measured)
         return u + (float(measured) - u_prev if u_prev is not None else 0.0)
 
-    def steer(self, command: Command) -> Command:
+    def steer(self, command: Command, env: str = "") -> Command:
         """The law's command in the body's frame: u plus ``follow_k`` x the camera's
         relative heading, so the body turns towards where the stabilised camera
         looks (the laws balanced a view that, rigidly mounted, turned with the body)."""
         k = self.config.follow_k
-        if k == 0.0 or command.v == 0.0:
+        if k == 0.0 or command.v == 0.0 or self._turning(env):
             return command
         return replace(command, u=float(command.u) + k * self._pan)
 
-    def aim(self, t: float, command: Command, motion: Motion | None) -> tuple[CameraAim, str]:
-        """The pan command for the interval after the command ``command`` was sent."""
+    def _turning(self, env: str) -> bool:
+        return self.config.turn_with_body and env == "turn"
+
+    def aim(
+        self, t: float, command: Command, motion: Motion | None, env: str = ""
+    ) -> tuple[CameraAim, str]:
+        """The pan command for the interval after the command ``command`` was sent,
+        in the supervisor's class ``env``."""
         c = self.config
         w = self._body_rate(command, motion)
+        if self._turning(env):
+            w = 0.0  # in a corner the camera turns with the body (after recentring)
+            self._recentre_to_centre = abs(self._pan) > c.deadband_rad
         if abs(w) <= c.straight_rad_s and abs(float(command.u)) <= c.straight_rad_s:
             if self._straight_since is None:
                 self._straight_since = t
@@ -127,6 +136,8 @@ class Gaze:
             if dt > 0 and abs(rate) * dt > abs(self._pan):
                 rate = -self._pan / dt
             mode = "recentre"
+        elif self._turning(env):
+            mode = "turn"
         elif settled:
             mode = "hold"
         self._recentring = recentre

@@ -238,9 +238,10 @@ class Pipeline:
                 if gaze is not None:
                     # the pan command goes first: a robot that moves on its velocity
                     # command has the camera's for the same interval
-                    decision = replace(decision, command=gaze.steer(decision.command))
+                    env = decision.env
+                    decision = replace(decision, command=gaze.steer(decision.command, env))
                     pan = gaze.pan
-                    aim, mode = gaze.aim(frame.t, decision.command, frame.motion)
+                    aim, mode = gaze.aim(frame.t, decision.command, frame.motion, env)
                     aim_camera = getattr(platform, "aim", None)  # the joint _gaze checked
                     if callable(aim_camera):
                         aim_camera(aim)

@@ -171,3 +171,20 @@ def test_continuous_window_decides_on_the_median_of_its_readings() -> None:
     assert got[2]["c"].count == 8
     raw = {"c": RoiReading("c", 0.6, 8)}
     assert ReadingWindow(0.0).add(0.0, raw) is raw  # off: this frame's own
+
+
+def test_gaze_in_a_corner_recentres_and_turns_with_the_body() -> None:
+    """Class 'turn': no cancelling, the camera swings back to the body's heading and
+    then turns with it; follow_k leaves the turn law's u alone."""
+    gaze = Gaze(GazeConfig(enabled=True, source="command", recentre_rate_rad_s=1.0))
+    gaze.observe(0.0, Motion(pan=0.25))
+    gaze.observe(0.1, Motion(pan=0.25))
+    aim, mode = gaze.aim(0.1, Command(0.5, 0.8), None, "turn")
+    assert (aim.rate, mode) == (pytest.approx(-1.0), "recentre")
+    assert gaze.steer(Command(0.5, 0.8), "turn").u == 0.8
+    assert gaze.steer(Command(0.5, 0.8), "corridor").u == pytest.approx(0.8 + 0.25)
+    gaze.observe(0.2, Motion(pan=0.0))
+    aim, mode = gaze.aim(0.2, Command(0.5, 0.8), None, "turn")
+    assert (aim.rate, mode) == (0.0, "turn")
+    aim, mode = gaze.aim(0.3, Command(0.5, 0.8), None, "corridor")
+    assert (aim.rate, mode) == (pytest.approx(-0.8), "stabilise")
