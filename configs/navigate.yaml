@@ -28,7 +28,7 @@
 # three windows in a row (classify.wall_windows) and the single-wall set point is
 # bounded to 1-4 s (c_min, c_max). On sparse walls (issue 12's suite: posters, realistic):
 # a ROI's window value is the median of at least half the window's frames
-# (sense_act.window, min_fraction), no faster than 0.5 m/s while a side has no reading
+# (sense_act.statistic, min_fraction), no faster than 0.5 m/s while a side has no reading
 # or before the first decision (unseen_speed). Sharp corners: a manoeuvre starts when
 # an inner ROI is nearer than 0.8 m (commit.near_m) and ends only with 1.5 m of room
 # ahead (commit.exit_free_m); openings are remembered 10 s; turns at >= 1 rad/s.
@@ -62,7 +62,7 @@ controllers:
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5,
-              window: median, min_fraction: 0.5}
+              statistic: median, min_fraction: 0.5}
   classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3}
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,

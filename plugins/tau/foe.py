@@ -92,10 +92,11 @@ class CentreConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    centre: Literal["principal_point", "image_centre", "foe"] = Field(
+    centre: Literal["principal_point", "image_centre", "foe", "pan"] = Field(
         "principal_point",
         description="r from here; the paper used the image centre; foe: the focus of"
-        " expansion of the (derotated) flow, principal point as prior and fallback",
+        " expansion of the (derotated) flow, principal point as prior and fallback;"
+        " pan: where the body heads in a camera on a pan joint (docs/gaze.md)",
     )
     foe: FoeSettings = Field(default_factory=FoeSettings, description="centre: foe")
     derotate: bool = Field(False, description="subtract rotational flow when omega is known")
@@ -176,6 +177,7 @@ class FoeCentre:
         self.settings = settings
         self.foe: FloatArray | None = None  # the FOE used for the last frame
         self.velocity: FloatArray | None = None  # the frame's measured velocity, if given
+        self.pan: float | None = None  # centre: pan, the joint's angle at this frame
 
     def terms(
         self, flow: Flow, camera: CameraModel, form: Form, omega: FloatArray | None
@@ -185,6 +187,9 @@ class FoeCentre:
         fallback; or (``source``) from the image of the measured velocity."""
         fixed: Centre = "image_centre" if self.centre == "image_centre" else "principal_point"
         r, v = flow_terms(flow, camera, fixed, form, omega)
+        if self.centre == "pan" and self.pan is not None:
+            # a camera panned left of the body sees the body's heading to the right
+            return r - np.array([camera.fx * math.tan(self.pan), 0.0]), v
         if self.centre != "foe" or not len(flow):
             return r, v
         s = self.settings
@@ -242,19 +247,26 @@ class Centred:
     """What both tau stages share: the config, and r and v from their centre (the
     FOE's state lives here, one per stage and run)."""
 
-    observe: Callable[[Frame], None]  # only where the FOE needs the frame's velocity
+    observe: Callable[[Frame], None]  # only where the centre needs the frame
 
     def __init__(self, config: CentreConfig) -> None:
         self.config = config
         self.centre = FoeCentre(config.centre, config.foe)
+        # the pipeline calls observe(frame) only on a stage that has it; a stage that
+        # reads the frame is one the conformance checks treat as such, so the attribute
+        # exists only where the config needs the frame
         if config.centre == "foe" and config.foe.source != "flow":
-            # the pipeline calls observe(frame) only on a stage that has it; a stage
-            # that reads the frame is one the conformance checks treat as such, so
-            # the attribute exists only where the config needs the frame
             self.observe = self._observe_velocity
+        elif config.centre == "pan":
+            self.observe = self._observe_pan
 
     def _observe_velocity(self, frame: Frame) -> None:
         self.centre.velocity = frame.velocity
+
+    def _observe_pan(self, frame: Frame) -> None:
+        """``centre: pan`` reads the pan joint's encoder (``Frame.motion.pan``): with the
+        camera turned by it, the body's translation images fx tan(pan) off centre."""
+        self.centre.pan = frame.motion.pan if frame.motion is not None else None
 
     def terms(
         self, flow: Flow, camera: CameraModel, omega: FloatArray | None, form: Form

@@ -28,6 +28,7 @@ from tauframe.config.faults import (
     Stall,
     Window,
 )
+from tauframe.config.gaze import GazeConfig
 from tauframe.config.manoeuvre import Blind, Commit
 
 #: the most tracks a re-detection may ask for: the count reaches the detector's C
@@ -141,7 +142,7 @@ class SenseAct(Strict):
         0.75, gt=0.0, le=1.0, description="fraction of u x act_s that ends an act phase"
     )
     max_act_s: float = Field(1.5, gt=0.0, description="longest act phase (act_until: heading)")
-    window: Literal["mean", "median"] = Field(
+    statistic: Literal["mean", "median"] = Field(
         "mean", description="how a ROI's frame values are combined over the sense window"
     )
     min_fraction: float = Field(
@@ -150,6 +151,12 @@ class SenseAct(Strict):
         le=1.0,
         description="a ROI's window value needs a reading in at least this fraction of"
         " the window's frames (fewer: no reading; one frame's reading is mostly noise)",
+    )
+    window_s: float = Field(
+        0.0,
+        ge=0.0,
+        description="enabled: false only: decide on the per-ROI median of the last"
+        " window_s of readings (0: each frame's own; tauframe/core/window.py)",
     )
 
     @model_validator(mode="after")
@@ -325,6 +332,7 @@ class PipelineConfig(Strict):
     run: RunConfig = Field(default_factory=RunConfig)
     supervisor: SupervisorConfig = Field(default_factory=SupervisorConfig)
     faults: FaultsConfig = Field(default_factory=FaultsConfig)
+    gaze: GazeConfig = Field(default_factory=GazeConfig)
 
     if TYPE_CHECKING:
         platform: StageConfig
@@ -349,6 +357,7 @@ __all__ = [
     "FaultsConfig",
     "FlowCorruption",
     "FrameDrop",
+    "GazeConfig",
     "Intrinsics",
     "Jitter",
     "Noise",

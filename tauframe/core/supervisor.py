@@ -37,6 +37,7 @@ from tauframe.core.classify import (
 from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery, choose_direction
 from tauframe.core.stages import Controller
 from tauframe.core.types import Command, ControlState, Motion, Readings
+from tauframe.core.window import ReadingWindow
 
 __all__ = ["ENVIRONMENTS", "Decision", "Supervisor", "average_readings", "classify", "usable"]
 
@@ -92,6 +93,10 @@ class Supervisor:
         self._exits = 0  # decisions in a row that would end the manoeuvre
         self._last_h: float | None = None  # the measured heading at the last decision
         self._wall_env, self._wall_run = "", 0  # the last raw class and its run length
+        #: a stabilised camera's heading relative to the body (tauframe/core/gaze.py),
+        #: passed to the laws as ``state.extras["camera_pan"]``; None: a fixed camera
+        self.camera_pan: float | None = None
+        self._window_c = ReadingWindow(config.sense_act.window_s)  # continuous only
 
     # -- classification and selection ------------------------------------------------
     def history(self, t: float) -> History | None:
@@ -244,7 +249,7 @@ class Supervisor:
     def _step(self, t: float, readings: Readings) -> Decision:
         phase, cycle, frac = self.phase(t)
         if phase == "continuous":
-            return self.decide(t, readings, phase)
+            return self.decide(t, self._window_c.add(t, readings), phase)
         if phase == "sense" and self._act_continues(t, cycle):
             assert self._held is not None
             return self._held
@@ -269,7 +274,7 @@ class Supervisor:
         if self._held is None or cycle != self._decided_cycle:
             window = self._window if self._window_cycle == cycle and self._window else [readings]
             sa = self.config.sense_act
-            avg = average_readings(window, sa.window, sa.min_fraction)
+            avg = average_readings(window, sa.statistic, sa.min_fraction)
             self._held = self.decide(t, avg, phase)
             self._decided_cycle, self._window = cycle, []
             target = self._held.command.u * self.config.sense_act.act_s
@@ -419,7 +424,10 @@ class Supervisor:
 
     def _run(self, law: str, readings: Readings, t: float, phase: str) -> Command:
         ctrl = self.controllers[law]
-        state = ControlState(t=t, phase=phase, extras={"selected_at": self._selected_at})
+        extras = {"selected_at": self._selected_at}
+        if self.camera_pan is not None:
+            extras["camera_pan"] = self.camera_pan
+        state = ControlState(t=t, phase=phase, extras=extras)
         cmd = ctrl.command(readings, state)
         v, u = float(cmd.v), float(cmd.u)
         if not (math.isfinite(v) and math.isfinite(u)):

@@ -292,3 +292,26 @@ def test_foe_from_the_poses_velocity_on_the_kitti_excerpts(shared_data: Path) ->
     turn = got["kitti_turn_seq"]
     assert turn["truth"] == "corners" and 1.0 < turn["per_roi"]["c"]["value_ratio"] < 1.22
     assert all(0.95 <= turn["per_roi"][k]["value_ratio"] <= 1.05 for k in ("fl", "l", "r", "fr"))
+
+
+def test_pan_centre_is_where_the_body_heads_in_a_panned_camera() -> None:
+    """centre: pan measures r from fx tan(pan) right of the principal point (a camera
+    panned left of the body sees the body's heading to its right)."""
+    import math
+
+    from tauframe.plugins.tau.foe import CentreConfig, Centred
+
+    from tauframe.core.types import CameraModel, Flow, Frame, Motion
+
+    cam = CameraModel.from_hfov(320, 240, 1.518)
+    pts = np.array([[100.0, 50.0], [250.0, 200.0]])
+    flow = Flow(np.arange(2), pts, pts + 1.0, np.ones((2, 2)), np.ones(2, bool), 0.1)
+    stage = Centred(CentreConfig(centre="pan"))
+    image = np.zeros((240, 320), np.uint8)
+    stage.observe(Frame(0, 0.0, image, cam, motion=Motion(pan=0.2)))
+    r, _ = stage.terms(flow, cam, None, "forward")
+    r0, _ = Centred(CentreConfig()).terms(flow, cam, None, "forward")
+    assert (r0 - r)[:, 0] == pytest.approx([cam.fx * math.tan(0.2)] * 2)
+    assert (r0 - r)[:, 1] == pytest.approx([0.0, 0.0])
+    stage.observe(Frame(1, 0.1, image, cam))  # no encoder: the principal point
+    assert stage.terms(flow, cam, None, "forward")[0] == pytest.approx(r0)
