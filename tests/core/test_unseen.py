@@ -1,6 +1,7 @@
-"""Sparse views (issue 12, the suite's posters and realistic walls): a window value
-seen in too few frames, a side with no reading, and a robot yawed at a wall that
-shows no features."""
+"""Sparse views and sharp corners (issue 12's suite: posters and realistic walls, the
+135 degree L): a window value seen in too few frames, a side with no reading, a robot
+yawed at a wall that shows no features, and the gates that start and end a
+manoeuvre by the room the inner ROIs see."""
 
 from __future__ import annotations
 
