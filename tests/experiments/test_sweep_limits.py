@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from support.signals import default_sigint
 
 from tauframe.cli import main
 from tauframe.experiments.executors import RunSpec, run_ray
@@ -83,7 +84,9 @@ def interrupted_sweep(tmp_path: Path, group: bool) -> tuple[int, float, dict[str
     path = sweep_file(tmp_path, "set: {platform.frames: 3000, platform.speed: 0.001}\nseeds: 3\n")
     out = tmp_path / "out"
     argv = [TAUFRAME, "sweep", str(path), "--out", str(out), "--workers", "1", "--quiet"]
-    proc = subprocess.Popen(argv, start_new_session=True, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        argv, start_new_session=True, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint
+    )
     deadline = time.monotonic() + 120
     while not list(out.glob("runs/*/*/frames.csv")):
         assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from support.signals import default_sigint
 
 from tauframe.config.model import dump, validate
 from tauframe.core.pipeline import FrameResult, Pipeline
@@ -78,6 +79,7 @@ def start(tmp_path: Path, stall_at: int = -1) -> tuple[subprocess.Popen[bytes], 
         [sys.executable, str(script), "run", str(cfg), "--out", str(out), "--quiet", "--no-plots"],
         env={**os.environ, "TF_LOG": str(log), "TF_STALL_AT": str(stall_at)},
         stderr=subprocess.PIPE,
+        preexec_fn=default_sigint,
     )
     deadline = time.monotonic() + 60
     while not (out / "frames.csv").is_file() or (out / "frames.csv").stat().st_size == 0:
