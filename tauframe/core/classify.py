@@ -12,6 +12,7 @@ and the order of the rules.
 from __future__ import annotations
 
 import math
+import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -27,6 +28,17 @@ def usable(readings: Readings, name: str | None) -> float | None:
     if r is None or r.value is None or not math.isfinite(r.value) or r.value <= 0.0:
         return None
     return float(r.value)
+
+
+def seen(readings: Readings, names: Sequence[str] | None) -> bool:
+    """Whether any of ``names`` (one side's ROIs) has a usable reading."""
+    return any(usable(readings, n) is not None for n in names or [])
+
+
+def inner(cfg: Classify) -> list[str | None]:
+    """The inner ROIs: the centre and the nearest ROI of each side, the ones that look
+    ahead rather than at the side walls."""
+    return [cfg.centre, *(cfg.left or [])[:1], *(cfg.right or [])[:1]]
 
 
 def count(readings: Readings, name: str | None) -> int:
@@ -208,13 +220,12 @@ def open_side(
     gone = emptied(readings, cfg, history) if cfg.empty is not None else set()
     if len(gone) == 1:
         return 1.0 if "left" in gone else -1.0
-    has_left = any(usable(readings, n) is not None for n in cfg.left or [])
-    has_right = any(usable(readings, n) is not None for n in cfg.right or [])
+    has_left, has_right = seen(readings, cfg.left), seen(readings, cfg.right)
     if has_left != has_right:
         names = (cfg.left if has_left else cfg.right) or []
-        seen = [v for n in names if (v := usable(readings, n)) is not None]
+        taus = [v for n in names if (v := usable(readings, n)) is not None]
         centre = usable(readings, cfg.centre)
-        if centre is not None and seen and min(seen) >= SEEN_FARTHER * centre:
+        if centre is not None and taus and min(taus) >= SEEN_FARTHER * centre:
             # the seen side reads farther than what is ahead: the heading points at a
             # near surface that recedes towards that side (a robot yawed at a wall whose
             # texture shows nothing); along a corridor or into an L the sides always read
@@ -242,26 +253,30 @@ def free_distance(readings: Readings, cfg: Classify, speed: float) -> float:
     return min(taus) * speed if taus else math.inf
 
 
+def _mean(values: Sequence[float]) -> float:
+    return sum(values) / len(values)
+
+
 def average_readings(
-    window: Sequence[Readings], statistic: str = "mean", min_fraction: float = 0.0
+    window: Sequence[Readings],
+    statistic: str = "mean",
+    min_fraction: float = 0.0,
+    counts: str = "mean",
 ) -> dict[str, RoiReading]:
     """Per ROI: the mean (or median) of the usable values over the window, None if
     fewer than ``min_fraction`` of the window's frames had one (a value seen in one
     frame of six is, on a sparse view, mostly a few noisy tracks near the focus of
-    expansion), and the mean feature count."""
+    expansion), and the mean (or median, ``counts``) feature count."""
     names: dict[str, None] = {}
     for readings in window:
         names.update(dict.fromkeys(readings))
+    combine = statistics.median if statistic == "median" else _mean
+    count_of = statistics.median if counts == "median" else _mean
     out: dict[str, RoiReading] = {}
     for name in names:
-        values = sorted(v for r in window if (v := usable(r, name)) is not None)
-        counts = [r[name].count for r in window if name in r]
-        value: float | None = None
-        if values and len(values) >= min_fraction * len(window):
-            if statistic == "median":
-                mid = len(values) // 2
-                value = values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
-            else:
-                value = sum(values) / len(values)
-        out[name] = RoiReading(name, value, round(sum(counts) / max(len(counts), 1)))
+        values = [v for r in window if (v := usable(r, name)) is not None]
+        n = [r[name].count for r in window if name in r]
+        ok = values and len(values) >= min_fraction * len(window)
+        value = float(combine(values)) if ok else None
+        out[name] = RoiReading(name, value, round(count_of(n)) if n else 0)
     return out

@@ -19,7 +19,7 @@ from tauframe.core.roistats import read_rois
 from tauframe.core.stages import Controller, Platform, RoiLayout, TauEstimator
 from tauframe.core.supervisor import Decision, Supervisor
 from tauframe.core.tracker import Tracker
-from tauframe.core.types import Flow, Frame, Roi, RoiReading, TauField
+from tauframe.core.types import Flow, Frame, Readings, Roi, RoiReading, TauField
 from tauframe.errors import ConfigError
 from tauframe.extend.registry import Registry
 
@@ -223,6 +223,35 @@ class Pipeline:
             )
         return Gaze(self.config.gaze)
 
+    def _gazed(
+        self,
+        frame: Frame,
+        readings: Readings,
+        gaze: Gaze,
+        held: Decision | None,
+        platform: Platform,
+    ) -> tuple[Decision, Decision, GazeState]:
+        """One frame's decision with a gaze: the supervisor's (held over the frames whose
+        flow saw the camera recentre, as sense/act discards, but with the measured
+        heading kept, which committed turns close on), then the command the gaze bends
+        it to, with the pan aimed first: a robot that moves on its velocity command has
+        the camera's for the same interval."""
+        discard = gaze.observe(frame.t, frame.motion)
+        self.supervisor.camera_pan = gaze.pan
+        if discard and held is not None:
+            self.supervisor.heading.update(frame.t, frame.motion)
+            decision = held
+        else:
+            decision = self.supervisor.step(frame.t, readings, frame.motion)
+        env = decision.env
+        steered = replace(decision, command=gaze.steer(decision.command, env))
+        pan = gaze.pan
+        aim, mode = gaze.aim(frame.t, steered.command, frame.motion, env)
+        aim_camera = getattr(platform, "aim", None)  # the joint _gaze checked
+        if callable(aim_camera):
+            aim_camera(aim)
+        return decision, steered, GazeState(pan, aim.rate, mode, discard)
+
     def run(self, listener: Listener | None = None, max_frames: int | None = None) -> int:
         """Run until the platform ends (or max_frames); returns the frames processed."""
         n = 0
@@ -233,30 +262,13 @@ class Pipeline:
                 start = time.perf_counter()
                 p = self.perceive(frame)
                 ms = (time.perf_counter() - start) * 1e3
-                discard = False
-                if gaze is not None:
-                    discard = gaze.observe(frame.t, frame.motion)
-                    self.supervisor.camera_pan = gaze.pan
-                if discard and held is not None:
-                    # this flow saw the camera recentre: hold the decision, as sense/act
-                    # discards, but keep the measured heading (committed turns close on it)
-                    self.supervisor.heading.update(frame.t, frame.motion)
-                    decision = held
-                else:
+                if gaze is None:
                     decision = self.supervisor.step(frame.t, p.readings, frame.motion)
-                held = decision
-                gaze_state = None
-                if gaze is not None:
-                    # the pan command goes first: a robot that moves on its velocity
-                    # command has the camera's for the same interval
-                    env = decision.env
-                    decision = replace(decision, command=gaze.steer(decision.command, env))
-                    pan = gaze.pan
-                    aim, mode = gaze.aim(frame.t, decision.command, frame.motion, env)
-                    aim_camera = getattr(platform, "aim", None)  # the joint _gaze checked
-                    if callable(aim_camera):
-                        aim_camera(aim)
-                    gaze_state = GazeState(pan, aim.rate, mode, discard)
+                    gaze_state = None
+                else:
+                    held, decision, gaze_state = self._gazed(
+                        frame, p.readings, gaze, held, platform
+                    )
                 platform.apply(decision.command)
                 if listener is not None:
                     listener(

@@ -29,8 +29,10 @@ from tauframe.core.classify import (
     average_readings,
     classify,
     free_distance,
+    inner,
     open_side,
     rose,
+    seen,
     uniform,
     usable,
 )
@@ -185,9 +187,7 @@ class Supervisor:
     def _inner_room(self, readings: Readings) -> float | None:
         """How far ahead the inner ROIs (centre and the nearest of each side) see: their
         smallest tau x the speed they were sensed at; None without a reading."""
-        cl = self.config.classify
-        inner = [cl.centre, *(cl.left or [])[:1], *(cl.right or [])[:1]]
-        taus = [x for n in inner if (x := usable(readings, n)) is not None]
+        taus = [x for n in inner(self.config.classify) if (x := usable(readings, n)) is not None]
         return min(taus) * self._v if taus else None
 
     def _room_ahead(self, readings: Readings) -> bool:
@@ -353,8 +353,7 @@ class Supervisor:
         slow = self.config.unseen_speed
         if slow is not None:
             cl = self.config.classify
-            sides = (cl.left or [], cl.right or [])
-            if not all(any(usable(readings, n) is not None for n in side) for side in sides):
+            if not (seen(readings, cl.left) and seen(readings, cl.right)):
                 cap = min(cap, slow)
         self._v_cap = cap
         return Command(min(cmd.v, cap), cmd.u, cmd.law, cmd.phase)
@@ -379,8 +378,7 @@ class Supervisor:
         if isinstance(limit, int | float) and limit >= 0:
             u = max(-float(limit), min(float(limit), u))
         v = cmd.v
-        inner = [cl.centre, *(cl.left or [])[:1], *(cl.right or [])[:1]]
-        near = [x for n in inner if (x := usable(readings, n)) is not None]
+        near = [x for n in inner(cl) if (x := usable(readings, n)) is not None]
         if c.stop_tau_s is not None and near and min(near) < c.stop_tau_s:
             v = 0.0
         if c.speed is not None:
@@ -403,9 +401,9 @@ class Supervisor:
             return Command(0.0, self.manoeuvre.direction * b.rotate_u, "blind", phase)
         h = self.heading.value
         if self.recovery is None:
-            seen = self._seen if self._seen is not None else readings
+            last = self._seen if self._seen is not None else readings
             d = self._turned_to or open_side(
-                seen, self.config.classify, None, self.config.commit.prefer
+                last, self.config.classify, None, self.config.commit.prefer
             )
             self.recovery = Recovery(t, h, d)
         r = self.recovery

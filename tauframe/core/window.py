@@ -12,11 +12,10 @@ window and ignores up to half the frames being wrong.
 
 from __future__ import annotations
 
-import statistics
 from collections import deque
 
-from tauframe.core.classify import usable
-from tauframe.core.types import Readings, RoiReading
+from tauframe.core.classify import average_readings
+from tauframe.core.types import Readings
 
 
 class ReadingWindow:
@@ -32,14 +31,4 @@ class ReadingWindow:
         self._frames.append((t, readings))
         while self._frames and self._frames[0][0] < t - self.window_s - 1e-9:
             self._frames.popleft()
-        window = [r for _, r in self._frames]
-        names: dict[str, None] = {}
-        for r in window:
-            names.update(dict.fromkeys(r))
-        out: dict[str, RoiReading] = {}
-        for name in names:
-            values = [v for r in window if (v := usable(r, name)) is not None]
-            counts = [r[name].count for r in window if name in r]
-            value = statistics.median(values) if values else None
-            out[name] = RoiReading(name, value, round(statistics.median(counts)) if counts else 0)
-        return out
+        return average_readings([r for _, r in self._frames], "median", counts="median")

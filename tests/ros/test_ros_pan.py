@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("cyclonedds")
 
-from support.ros import LOOPBACK, domain_id, unique_topic
+from support.ros import LOOPBACK, domain_id, robot_topics
 
 from tauframe.config.model import validate
 from tauframe.core.pipeline import FrameResult, Pipeline
@@ -37,14 +37,7 @@ def _config(tmp_path: Path, domain: int) -> dict[str, Any]:
             "type": "jackal",
             "domain_id": domain,
             "dds": LOOPBACK,
-            "topics": {
-                "image": unique_topic("image"),
-                "cmd_vel": unique_topic("cmd_vel"),
-                "imu": unique_topic("imu"),
-                "odometry": unique_topic("odom"),
-                "pan_command": unique_topic("pan/command"),
-                "joint_states": unique_topic("joint_states"),
-            },
+            "topics": robot_topics(pan_command="pan/command", joint_states="joint_states"),
             "hfov_deg": 87.0,
             "end_after_idle_s": 1.0,
             "sim": sim,

@@ -14,7 +14,7 @@ import yaml
 
 pytest.importorskip("cyclonedds")
 
-from support.ros import LOOPBACK, ROOT, child_env, domain_id, unique_topic
+from support.ros import LOOPBACK, ROOT, child_env, domain_id, robot_topics
 
 from tauframe.config.model import validate
 from tauframe.core.pipeline import Pipeline
@@ -31,12 +31,7 @@ def robot_config(sim: dict[str, Any] | None, domain: int, **platform: Any) -> di
             "type": "jackal",
             "domain_id": domain,
             "dds": LOOPBACK,
-            "topics": {
-                "image": unique_topic("image"),
-                "cmd_vel": unique_topic("cmd_vel"),
-                "odometry": unique_topic("odom"),
-                "imu": unique_topic("imu"),
-            },
+            "topics": robot_topics(),
             "hfov_deg": 70.0,
             "cmd_type": "twist_stamped",
             "end_after_idle_s": 1.0,

@@ -33,6 +33,13 @@ def unique_topic(name: str) -> str:
     return f"/t{os.getpid()}_{next(_topics)}/{name}"
 
 
+def robot_topics(**extra: str) -> dict[str, str]:
+    """The jackal platform's topics, each unique to this test: image, cmd_vel, imu and
+    odometry, plus ``extra`` (config key -> topic name, e.g. pan_command="pan/command")."""
+    names = {"image": "image", "cmd_vel": "cmd_vel", "imu": "imu", "odometry": "odom", **extra}
+    return {key: unique_topic(name) for key, name in names.items()}
+
+
 def child_env() -> dict[str, str]:
     """Environment for a child tauframe process: this venv, no inherited DDS config."""
     env = {k: v for k, v in os.environ.items() if k not in ("CYCLONEDDS_URI", "ROS_DOMAIN_ID")}
