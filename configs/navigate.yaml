@@ -32,6 +32,12 @@
 # or before the first decision (unseen_speed). Sharp corners: a manoeuvre starts when
 # an inner ROI is nearer than 0.8 m (commit.near_m) and ends only with 1.5 m of room
 # ahead (commit.exit_free_m); openings are remembered 10 s; turns at >= 1 rad/s.
+# Wrong-way corners (docs/control.md): the direction is the outermost mirrored pair's
+# when it differs by 5 % (the inner ROIs see the wall ahead, biased by the yaw), the
+# side with the far nearest reading when no pair is complete; a blind rotation turns
+# back at 2.5 rad from the heading the robot came along (blind.max_turn_rad); a
+# manoeuvre ends on the measured heading and room ahead, not the class
+# (commit.exit_on: room: the off-centre start's imbalance held "turn" for 2 rad).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -66,9 +72,9 @@ supervisor:
   classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3}
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
-           speed: 0.3, memory_s: 10.0,
+           speed: 0.3, memory_s: 10.0, exit_on: room,
            free_margin: 0.09}
-  blind: {action: recover, speed: 0.3, clearance_m: 1.0}
+  blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.5}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
   unseen_speed: 0.5  # no faster while a side has no reading, or before the first decision
   rules:

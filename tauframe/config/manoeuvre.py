@@ -32,6 +32,14 @@ class Blind(Strict):
     rotate_rad: float = Field(
         0.8, gt=0.0, description="recover: rotate at least this far before creeping"
     )
+    max_turn_rad: float | None = Field(
+        None,
+        gt=0.0,
+        description="recover: never rotate farther than this from the heading the robot"
+        " came along (at the start of the last manoeuvre, else of the run); there the"
+        " rotation reverses, so a turn taken the wrong way is not carried on into the"
+        " corridor it came from; null: off",
+    )
 
 
 class Commit(Strict):
@@ -112,6 +120,14 @@ class Commit(Strict):
     )
     speed: float | None = Field(
         None, ge=0.0, description="speed cap while committed (a slow body turns at low speed)"
+    )
+    match_radius: float | None = Field(
+        None,
+        gt=0.0,
+        le=1.0,
+        description="scale the committed speed by the measured fraction of the commanded"
+        " turn rate the body delivers, down to this fraction (a slipping body sweeps the"
+        " commanded radius, not a wider one); null: off",
     )
 
     @model_validator(mode="after")

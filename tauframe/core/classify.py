@@ -204,14 +204,31 @@ def open_side(
 ) -> float:
     """Which way to turn, +1 left or -1 right, chosen once per manoeuvre.
 
-    In order: the mirrored pairs that both have a reading (turn towards the larger
+    In order: the outermost mirrored pair that both have a reading, if they differ by
+    ``OUTER_MARGIN`` of their sum; the mirrored pairs together (turn towards the larger
     taus: the side that is farther away); a side that emptied since the last decision
     (its wall ended); a side with no reading while the other has one (nothing close
-    there); ``prefer``. A missing reading alone is weak evidence of an opening — on a
-    sparse wall a ROI is often empty next to a wall — so it comes after the taus.
+    there); a side whose nearest reading is ``NEARER`` times nearer than the other's
+    (its wall is there); ``prefer``. A missing reading alone is weak evidence of an
+    opening — on a sparse wall a ROI is often empty next to a wall — so it comes after
+    the taus.
+
+    Why the outer pair first: at a corner the inner ROIs look at the wall ahead, which
+    every ROI sees alike, and a heading yawed by a few degrees makes the side it is
+    yawed towards read a few per cent farther — the pair sum then follows the yaw, not
+    the opening (issue 12: U and L corners turned the wrong way on a 3 % difference of
+    the inner pair). The outer ROIs see the closed side's wall and, on the open side,
+    through the opening: 1.4 x apart at the turn threshold in a 3.85 m L.
     """
+    pairs = list(zip(cfg.left or [], cfg.right or [], strict=False))
+    for ln, rn in reversed(pairs):  # the outermost pair that both read
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is not None and rv is not None:
+            if abs(lv - rv) >= OUTER_MARGIN * (lv + rv):
+                return 1.0 if lv > rv else -1.0
+            break
     score, total = 0.0, 0.0
-    for ln, rn in zip(cfg.left or [], cfg.right or [], strict=False):
+    for ln, rn in pairs:
         lv, rv = usable(readings, ln), usable(readings, rn)
         if lv is not None and rv is not None:
             score, total = score + lv - rv, total + lv + rv
@@ -232,6 +249,11 @@ def open_side(
             # nearer than the centre, so the empty side is the opening only then
             return 1.0 if has_left else -1.0
         return -1.0 if has_left else 1.0
+    if has_left and has_right:  # both read, but not in a mirrored pair
+        near_l = min(v for n in cfg.left or [] if (v := usable(readings, n)) is not None)
+        near_r = min(v for n in cfg.right or [] if (v := usable(readings, n)) is not None)
+        if max(near_l, near_r) >= NEARER * min(near_l, near_r):
+            return 1.0 if near_l > near_r else -1.0
     if total > 0.0 and score != 0.0:
         return 1.0 if score > 0 else -1.0
     return 1.0 if prefer == "left" else -1.0
@@ -239,6 +261,12 @@ def open_side(
 
 #: open_side: the seen side reads at least this many times the centre's tau
 SEEN_FARTHER = 1.5
+#: open_side: the outermost pair decides when it differs by this fraction of its sum
+#: (1.1 x); a frontal wall seen by both outer ROIs reads this far apart at about 4 degrees of yaw
+OUTER_MARGIN = 0.05
+#: open_side: without a mirrored pair, one side's nearest reading this many times the
+#: other's is the closed side
+NEARER = 1.5
 
 
 def free_distance(readings: Readings, cfg: Classify, speed: float) -> float:

@@ -17,8 +17,8 @@ import math
 from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.classify import History, open_side, usable
-from tauframe.core.types import Motion, Readings
+from tauframe.core.classify import History, inner, open_side, usable
+from tauframe.core.types import Command, Motion, Readings
 
 
 def wrap(a: float) -> float:
@@ -51,6 +51,36 @@ class HeadingTracker:
             elif self._t is not None and t > self._t:
                 self.value += motion.yaw_rate * (t - self._t)
         self._t = t
+
+
+class YawResponse:
+    """How much of a commanded turn the body delivers: the measured heading change
+    over the commanded one (u x dt), over the last ``horizon_rad`` commanded. A
+    skid-steer body slips: at 0.3 m/s it turns at about a quarter of the commanded
+    rate, so a committed turn at that speed sweeps four times the radius a unicycle
+    does and clips the inner corner of a 135 degree L (issue 12). ``ratio`` is None
+    until ``min_rad`` has been commanded."""
+
+    def __init__(self, horizon_rad: float = 1.5, min_rad: float = 0.3) -> None:
+        self.horizon_rad, self.min_rad = horizon_rad, min_rad
+        self.commanded = self.measured = 0.0
+
+    def update(self, u: float, dt: float, turned: float | None) -> None:
+        """``u``: the command in force over the last ``dt``; ``turned``: the measured
+        heading change over it (None: nothing measured)."""
+        if turned is None or dt <= 0.0 or abs(u) < 0.2:
+            return
+        self.commanded += abs(u) * dt
+        self.measured += turned * (1.0 if u > 0 else -1.0)
+        if self.commanded > self.horizon_rad:
+            keep = self.horizon_rad / self.commanded
+            self.commanded, self.measured = self.horizon_rad, self.measured * keep
+
+    @property
+    def ratio(self) -> float | None:
+        if self.commanded < self.min_rad:
+            return None
+        return min(max(self.measured / self.commanded, 0.0), 1.0)
 
 
 @dataclass(frozen=True)
@@ -126,3 +156,60 @@ def free_score(readings: Readings, config: SupervisorConfig) -> float:
         if lv is not None and rv is not None:
             score, total = score + lv - rv, total + lv + rv
     return score / total if total > 0.0 else 0.0
+
+
+def inner_room(readings: Readings, config: SupervisorConfig, speed: float) -> float | None:
+    """How far ahead the inner ROIs (centre and the nearest of each side) see: their
+    smallest tau x the speed they were sensed at; None without a reading."""
+    taus = [x for n in inner(config.classify) if (x := usable(readings, n)) is not None]
+    return min(taus) * speed if taus else None
+
+
+def room_ahead(readings: Readings, config: SupervisorConfig, speed: float) -> bool:
+    """``commit.exit_free_m``: the inner ROIs see at least that far. Mid-corner both
+    sides see walls and the class reads "corridor" although the wall ahead is a
+    metre away; a 135 degree corner ended there after 0.6 of its 2.4 rad, and the
+    corridor law drove into that wall."""
+    need = config.commit.exit_free_m
+    room = inner_room(readings, config, speed)
+    return need is None or (room is not None and room >= need)
+
+
+def near(readings: Readings, config: SupervisorConfig, speed: float) -> bool:
+    """``commit.near_m``: an inner ROI closer than that. Along a wall parallel to the
+    heading the inner ROIs (17.5 degrees for the paper's) see at least 3 x the
+    lateral distance ahead, so closer is a surface across the way — the oblique
+    wall of a sharp corner, which reads neither flat nor in the centre."""
+    need = config.commit.near_m
+    room = inner_room(readings, config, speed)
+    return need is not None and room is not None and room < need
+
+
+def bend(
+    cmd: Command,
+    readings: Readings,
+    direction: float,
+    config: SupervisorConfig,
+    max_u: object,
+    response: float | None = None,
+) -> Command:
+    """A law's command bent to a committed manoeuvre: its direction, at least
+    ``min_u`` (within the law's ``max_u``), stopped when an inner ROI is within
+    ``stop_tau_s``, no faster than ``commit.speed`` — times the body's measured
+    ``response`` (``YawResponse.ratio``) with ``commit.match_radius``, so that a
+    body that delivers a quarter of the turn rate also drives at a quarter of the
+    speed: the radius it sweeps is the commanded one."""
+    c = config.commit
+    u = direction * max(cmd.u * direction, c.min_u)
+    if isinstance(max_u, int | float) and max_u >= 0:
+        u = max(-float(max_u), min(float(max_u), u))
+    v = cmd.v
+    close = [x for n in inner(config.classify) if (x := usable(readings, n)) is not None]
+    if c.stop_tau_s is not None and close and min(close) < c.stop_tau_s:
+        v = 0.0
+    if c.speed is not None:
+        scale = 1.0
+        if c.match_radius is not None and response is not None:
+            scale = max(response, c.match_radius)
+        v = min(v, c.speed * scale)
+    return Command(v, u, cmd.law, cmd.phase)

@@ -24,19 +24,26 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
+from tauframe.core.blind import BlindFallback
 from tauframe.core.classify import (
     History,
     average_readings,
     classify,
     free_distance,
-    inner,
-    open_side,
     rose,
     seen,
     uniform,
     usable,
 )
-from tauframe.core.manoeuvre import HeadingTracker, Manoeuvre, Recovery, choose_direction
+from tauframe.core.manoeuvre import (
+    HeadingTracker,
+    Manoeuvre,
+    YawResponse,
+    bend,
+    choose_direction,
+    near,
+    room_ahead,
+)
 from tauframe.core.stages import Controller
 from tauframe.core.types import Command, ControlState, Motion, Readings
 from tauframe.core.window import ReadingWindow
@@ -84,17 +91,18 @@ class Supervisor:
         # first one nothing has been seen, so unseen_speed holds
         self._v_cap = math.inf if config.unseen_speed is None else config.unseen_speed
         self.heading = HeadingTracker()
+        self.yaw = YawResponse()  # the fraction of commanded turns the body delivers
         self.manoeuvre: Manoeuvre | None = None
-        self.recovery: Recovery | None = None
+        self.blind = BlindFallback(config)
         self._seen: Readings | None = None  # the last readings that were not blind
         self._free_m = math.inf  # how far ahead they showed free space
-        self._probe_since: float | None = None
         self._turned_to: float | None = None  # the direction of the last manoeuvre
         self._opened: dict[str, float] = {}  # side -> when its wall was last seen to end
         self._ended: tuple[float, float, float | None] | None = None  # when, way, how far
         self._exits = 0  # decisions in a row that would end the manoeuvre
         self._last_h: float | None = None  # the measured heading at the last decision
         self._wall_env, self._wall_run = "", 0  # the last raw class and its run length
+        self._both_seen = False  # a decision has classed "corridor" (both sides seen)
         #: a stabilised camera's heading relative to the body (tauframe/core/gaze.py),
         #: passed to the laws as ``state.extras["camera_pan"]``; None: a fixed camera
         self.camera_pan: float | None = None
@@ -165,6 +173,8 @@ class Supervisor:
             if env == "turn":
                 d = choose_direction(t, self._opened, self._ended, readings, hist, self.config)
                 self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
+                if h is not None:
+                    self.blind.came_along = h
             return env
         turned = m.turned(h)
         if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
@@ -172,7 +182,7 @@ class Supervisor:
             return env
         enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
         view = env != "turn" if c.exit_on == "class" else env != "blind"
-        done = enough and view and self._room_ahead(readings)
+        done = enough and view and room_ahead(readings, self.config, self._v)
         self._exits = self._exits + 1 if done else 0
         if self._exits >= c.exit_windows or (enough and env == "blind"):
             # done; blind here hands over to the blind fallback, which rotates on
@@ -184,38 +194,18 @@ class Supervisor:
             return env
         return "turn"
 
-    def _inner_room(self, readings: Readings) -> float | None:
-        """How far ahead the inner ROIs (centre and the nearest of each side) see: their
-        smallest tau x the speed they were sensed at; None without a reading."""
-        taus = [x for n in inner(self.config.classify) if (x := usable(readings, n)) is not None]
-        return min(taus) * self._v if taus else None
-
-    def _room_ahead(self, readings: Readings) -> bool:
-        """``commit.exit_free_m``: the inner ROIs see at least that far. Mid-corner both
-        sides see walls and the class reads "corridor" although the wall ahead is a
-        metre away; a 135 degree corner ended there after 0.6 of its 2.4 rad, and the
-        corridor law drove into that wall."""
-        need = self.config.commit.exit_free_m
-        room = self._inner_room(readings)
-        return need is None or (room is not None and room >= need)
-
-    def _near(self, readings: Readings) -> bool:
-        """``commit.near_m``: an inner ROI closer than that. Along a wall parallel to the
-        heading the inner ROIs (17.5 degrees for the paper's) see at least 3 x the
-        lateral distance ahead, so closer is a surface across the way — the oblique
-        wall of a sharp corner, which reads neither flat nor in the centre."""
-        need = self.config.commit.near_m
-        room = self._inner_room(readings)
-        return need is not None and room is not None and room < need
-
     def _gate_wall(self, env: str) -> str:
         """``classify.wall_windows``: a one-sided class only after that many decisions
-        in a row of the same side; until then the corridor law (which skips a pair
-        with a missing side: it drives straight) holds."""
+        in a row of the same side, once both sides have been seen; until then the
+        corridor law (which skips a pair with a missing side: it drives straight)
+        holds. Before both sides were ever seen a one-sided view is all there is: a
+        start yawed at a wall that shows nothing drove straight on for the three
+        windows and hit it (3.0 m, 0.9 m / 0.3 rad off: 2 of 12 at 1.9 s)."""
         n = self.config.classify.wall_windows
         self._wall_run = self._wall_run + 1 if env == self._wall_env else 1
         self._wall_env = env
-        if env in ("wall_left", "wall_right") and self._wall_run < n:
+        self._both_seen = self._both_seen or env == "corridor"
+        if env in ("wall_left", "wall_right") and self._wall_run < n and self._both_seen:
             return "corridor"
         return env
 
@@ -238,7 +228,12 @@ class Supervisor:
     def step(self, t: float, readings: Readings, motion: Motion | None = None) -> Decision:
         """One frame: ``motion`` (the platform's measured yaw rate or heading, if any)
         drives the lag-aware act phases and the exits of committed manoeuvres."""
+        before = self.heading.value
         self.heading.update(t, motion)
+        if self._t_prev is not None and before is not None and self.heading.value is not None:
+            self.yaw.update(self._u, t - self._t_prev, self.heading.value - before)
+        if self.blind.came_along is None:
+            self.blind.came_along = self.heading.value
         if self._t_prev is not None and t > self._t_prev:
             self._travel += max(self._v, 0.0) * (t - self._t_prev)  # commanded, since seen
         self._t_prev = t
@@ -317,7 +312,7 @@ class Supervisor:
         if self._at_rest():
             raw = "blind"
         raw = self._gate_wall(raw)
-        if raw in ("corridor", "wall_left", "wall_right") and self._near(readings):
+        if raw in ("corridor", "wall_left", "wall_right") and near(readings, self.config, self._v):
             raw = "turn"
         env = self.commit(t, raw, readings, hist)
         law = self.select(env, t)
@@ -325,8 +320,8 @@ class Supervisor:
         self._last_h = self.heading.value
         self._last_v = self._v
         if raw != "blind":
-            self._seen, self.recovery, self._travel = readings, None, 0.0
-            self._probe_since = None
+            self._seen, self._travel = readings, 0.0
+            self.blind.seen()
             if self.manoeuvre is not None or env != "turn":
                 self._turned_to = None
             free = free_distance(readings, self.config.classify, self._v)
@@ -366,59 +361,26 @@ class Supervisor:
         return self._last_readings is not None and self._v <= 1e-3 and self._u != 0.0
 
     def _committed(self, cmd: Command, readings: Readings) -> Command:
-        """The law's command bent to the manoeuvre: its direction, at least ``min_u``,
-        in place when an inner ROI is within ``stop_tau_s``."""
         assert self.manoeuvre is not None
         if cmd.law not in self.controllers:  # "nonfinite": already a stop
             return cmd
-        c, cl = self.config.commit, self.config.classify
-        d = self.manoeuvre.direction
-        u = d * max(cmd.u * d, c.min_u)
         limit = getattr(getattr(self.controllers[cmd.law], "config", None), "max_u", None)
-        if isinstance(limit, int | float) and limit >= 0:
-            u = max(-float(limit), min(float(limit), u))
-        v = cmd.v
-        near = [x for n in inner(cl) if (x := usable(readings, n)) is not None]
-        if c.stop_tau_s is not None and near and min(near) < c.stop_tau_s:
-            v = 0.0
-        if c.speed is not None:
-            v = min(v, c.speed)
-        return Command(v, u, cmd.law, cmd.phase)
+        d = self.manoeuvre.direction
+        return bend(cmd, readings, d, self.config, limit, self.yaw.ratio)
 
     def _blind_command(self, t: float, phase: str, readings: Readings) -> Command:
-        """The fallback (docs/control.md, "Blind"): never forward into what was last
-        seen. It creeps only as far as the last readings showed free space, less
-        ``clearance_m`` and less what it has driven since; then ``slow`` stops and
-        ``recover`` rotates in place towards the open side until features are back."""
-        b = self.config.blind
-        if b.action == "stop":
-            return Command(0.0, 0.0, "blind", phase)
-        if self.manoeuvre is None and self._travel < self._free_m - b.clearance_m:
-            return Command(b.speed, 0.0, "blind", phase)
-        if b.action == "slow":
-            return Command(0.0, 0.0, "blind", phase)
-        if self.manoeuvre is not None:  # a committed turn lost its features: turn in place
-            return Command(0.0, self.manoeuvre.direction * b.rotate_u, "blind", phase)
-        h = self.heading.value
-        if self.recovery is None:
-            last = self._seen if self._seen is not None else readings
-            d = self._turned_to or open_side(
-                last, self.config.classify, None, self.config.commit.prefer
-            )
-            self.recovery = Recovery(t, h, d)
-        r = self.recovery
-        turned = r.rotated(t, h, b.rotate_u)
-        features = sum(max(x.count, 0) for x in readings.values())
-        if turned >= b.rotate_rad and features >= max(self.config.classify.min_features, 10):
-            # a new view: creep to measure it, no farther than clearance_m unseen
-            if self._probe_since is None:
-                self._probe_since = t
-            if (t - self._probe_since) * b.speed < b.clearance_m:
-                return Command(b.speed, 0.0, "blind", phase)
-            self.recovery, self._probe_since = Recovery(t, h, r.direction), None
-        if turned >= 2.0 * math.pi:
-            return Command(0.0, 0.0, "blind", phase)  # nothing anywhere: give up, stopped
-        return Command(0.0, r.direction * b.rotate_u, "blind", phase)
+        """The fallback (tauframe/core/blind.py): never forward into what was last seen."""
+        m = self.manoeuvre
+        return self.blind.command(
+            t,
+            phase,
+            readings,
+            heading=self.heading.value,
+            last_seen=self._seen,
+            turning=None if m is None else m.direction,
+            turned_to=self._turned_to,
+            room_m=self._free_m - self._travel,
+        )
 
     def _run(self, law: str, readings: Readings, t: float, phase: str) -> Command:
         ctrl = self.controllers[law]

@@ -79,9 +79,25 @@ def test_one_sided_class_only_after_wall_windows() -> None:
             "wall_windows": 3,
         }
     )
-    seq = ["wall_left", "wall_left", "wall_left", "corridor", "wall_right", "wall_left"]
+    seq = ["corridor", "wall_left", "wall_left", "wall_left", "corridor", "wall_right", "wall_left"]
     out = [sup._gate_wall(e) for e in seq]
-    assert out == ["corridor", "corridor", "wall_left", "corridor", "corridor", "corridor"]
+    assert out == [
+        "corridor",
+        "corridor",
+        "corridor",
+        "wall_left",
+        "corridor",
+        "corridor",
+        "corridor",
+    ]
+    # before both sides were ever seen, a one-sided view is all there is: at once
+    fresh = supervisor(classify={"left": ["l", "fl"], "right": ["r", "fr"], "wall_windows": 3})
+    assert [fresh._gate_wall(e) for e in ("wall_left", "wall_left", "corridor", "wall_left")] == [
+        "wall_left",
+        "wall_left",
+        "corridor",
+        "corridor",
+    ]
     default = supervisor()
     assert default._gate_wall("wall_left") == "wall_left"  # wall_windows 1: at once
 

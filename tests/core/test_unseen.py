@@ -11,7 +11,7 @@ from pydantic import ValidationError
 
 from tauframe.config.settings import Classify, SupervisorConfig
 from tauframe.core.classify import average_readings, open_side
-from tauframe.core.manoeuvre import Manoeuvre
+from tauframe.core.manoeuvre import Manoeuvre, near, room_ahead
 from tauframe.core.types import Command
 
 
@@ -56,16 +56,14 @@ def test_exit_waits_for_room_ahead_and_a_near_inner_roi_starts_a_turn() -> None:
     """A sharp (135 degree) corner: mid-turn both sides see walls, so the class reads
     "corridor" with the wall ahead a metre away; and on the way in, the oblique wall
     is neither flat nor in the centre, only close in an inner ROI."""
-    sup = supervisor(commit={"exit_free_m": 1.5, "near_m": 0.8})
-    sup._v = 0.5
+    cfg = supervisor(commit={"exit_free_m": 1.5, "near_m": 0.8}).config
     mid_turn = rd(1.4, 1.6, None, 2.0, 2.2)  # inner: 1.6 s x 0.5 m/s = 0.8 m
-    assert not sup._room_ahead(mid_turn)
-    assert sup._room_ahead(rd(2.9, 4.7, None, 4.8, 3.0))  # 2.35 m: a corridor again
-    assert sup._near(rd(2.5, 1.2, None, 4.0, 4.5))  # 0.6 m on the left: across the way
-    assert not sup._near(mid_turn)
-    off = supervisor()
-    off._v = 0.5
-    assert off._room_ahead(mid_turn) and not off._near(rd(2.5, 1.2, None, 4.0, 4.5))
+    assert not room_ahead(mid_turn, cfg, 0.5)
+    assert room_ahead(rd(2.9, 4.7, None, 4.8, 3.0), cfg, 0.5)  # 2.35 m: a corridor again
+    assert near(rd(2.5, 1.2, None, 4.0, 4.5), cfg, 0.5)  # 0.6 m on the left: across the way
+    assert not near(mid_turn, cfg, 0.5)
+    off = supervisor().config
+    assert room_ahead(mid_turn, off, 0.5) and not near(rd(2.5, 1.2, None, 4.0, 4.5), off, 0.5)
 
 
 def test_exit_on_room_ends_a_turn_the_class_hysteresis_would_hold() -> None:

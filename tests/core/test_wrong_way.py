@@ -1,0 +1,152 @@
+"""Corners taken the wrong way (issue 12, fresh seeds 5000-5001): the direction chosen
+from a near-tie of the inner ROIs, which look at the wall ahead, and the blind
+rotation that then carried a wrong turn on into the corridor already driven."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from core.test_manoeuvre import BLIND, FPS, SIDES, Body, rd, supervisor
+
+from tauframe.config.settings import Classify, SupervisorConfig
+from tauframe.core.blind import BlindFallback
+from tauframe.core.classify import open_side
+from tauframe.core.manoeuvre import YawResponse, bend
+from tauframe.core.types import Command, Motion
+
+CFG = Classify.model_validate({**SIDES})
+
+
+def test_open_side_outer_pair_decides_over_a_yawed_inner_pair() -> None:
+    # an L to the left, yawed right: the inner pair (the wall ahead) reads the right
+    # farther, the outer pair sees the right wall and, on the left, the opening
+    yawed_l = rd(3.9, 3.6, 3.6, 4.1, 3.5)
+    assert open_side(yawed_l, CFG, None) == 1.0
+    # the pairs together lean right (-0.1): what the choice followed before
+    assert (3.9 - 3.5) + (3.6 - 4.1) < 0
+    # an outer pair within 5 % says nothing: the pairs together decide, as before
+    assert open_side(rd(3.0, 3.5, 3.6, 4.2, 3.1), CFG, None) == -1.0
+    assert open_side(rd(3.1, 4.2, 3.6, 3.5, 3.0), CFG, None) == 1.0
+
+
+def test_open_side_without_a_mirrored_pair_turns_away_from_the_nearer_side() -> None:
+    # skid-steer, realistic walls: l near (the left wall 0.75 m away), fr far
+    view = rd(None, 1.85, 3.6, None, 5.6)
+    assert open_side(view, CFG, None) == -1.0
+    assert open_side(rd(5.6, None, 3.6, 1.85, None), CFG, None) == 1.0
+    # within 1.5 x of each other: not evidence enough; prefer decides
+    assert open_side(rd(None, 3.0, 3.6, None, 4.0), CFG, None, prefer="left") == 1.0
+    assert open_side(rd(None, 3.0, 3.6, None, 4.0), CFG, None, prefer="right") == -1.0
+
+
+def blind_fallback(limit: float | None) -> BlindFallback:
+    cfg = SupervisorConfig.model_validate(
+        {
+            "classify": {**SIDES},
+            "rules": [{"when": "any", "use": "balance"}],
+            "blind": {"action": "recover", "rotate_u": 0.5, "max_turn_rad": limit},
+        }
+    )
+    fb = BlindFallback(cfg)
+    fb.came_along = 0.0
+    return fb
+
+
+@pytest.mark.parametrize("limit", [2.5, None])
+def test_blind_rotation_reverses_at_max_turn_from_the_way_it_came(limit: float | None) -> None:
+    """A right turn taken at a left L ended at -1.4 rad, blind: the recovery rotates on
+    to the right. Bounded, it turns back at -2.5 rad and sweeps to the left, where the
+    L opens; unbounded it ends facing back down the corridor (-pi)."""
+    fb = blind_fallback(limit)
+    heading, t, dt = -1.4, 0.0, 1.0 / FPS
+    headings = []
+    while t < 12.0:
+        cmd = fb.command(
+            t,
+            "act",
+            BLIND,
+            heading=heading,
+            last_seen=None,
+            turning=None,
+            turned_to=-1.0,
+            room_m=0.0,
+        )
+        assert cmd.v == 0.0
+        heading += cmd.u * dt
+        headings.append(heading)
+        t += dt
+    if limit is None:
+        assert min(headings) < -math.pi
+    else:
+        assert min(headings) == pytest.approx(-limit, abs=0.05)
+        assert headings[-1] > 0.0  # swept back through the way it came, to the left
+
+
+def test_supervisor_came_along_is_the_heading_at_the_last_manoeuvre() -> None:
+    sup = supervisor(sense_act={"enabled": False}, blind={"action": "recover", "max_turn_rad": 2.5})
+    body = Body(0.0)
+    body.heading = 0.0
+    t = 0.0
+    for readings, seconds in (
+        (rd(3.1, 4.7, None, 4.8, 3.0), 1.0),
+        (rd(3.0, 3.1, 2.5, 2.8, 2.7), 1.0),
+    ):
+        for _ in range(round(seconds * FPS)):
+            d = sup.step(t, readings, Motion(yaw_rate=body.rate))
+            body.step(d.command.u, 1.0 / FPS)
+            t += 1.0 / FPS
+    assert sup.manoeuvre is not None
+    assert sup.blind.came_along == pytest.approx(sup.manoeuvre.h0)
+    assert sup.manoeuvre.h0 is not None and abs(sup.manoeuvre.h0) < 0.2  # before the turn
+
+
+def test_yaw_response_measures_the_fraction_of_the_commanded_turn() -> None:
+    resp = YawResponse(horizon_rad=1.5, min_rad=0.3)
+    assert resp.ratio is None
+    for _ in range(30):  # 2 s at u = 1 rad/s, the body turning at a quarter of that
+        resp.update(1.0, 1.0 / FPS, 0.25 / FPS)
+    assert resp.ratio == pytest.approx(0.25)
+    for _ in range(30):  # straight: nothing commanded, nothing learnt
+        resp.update(0.0, 1.0 / FPS, 0.0)
+    assert resp.ratio == pytest.approx(0.25)
+    for _ in range(60):  # now it delivers the full rate (right turns): the old is forgotten
+        resp.update(-1.0, 1.0 / FPS, -1.0 / FPS)
+    assert resp.ratio is not None and resp.ratio > 0.9
+
+
+def test_bend_match_radius_scales_the_committed_speed_by_the_response() -> None:
+    cfg = supervisor(commit={"speed": 0.3, "min_u": 1.0, "match_radius": 0.2}).config
+    cmd = Command(0.5, 0.4, "corner", "act")
+    view = rd(3.0, 3.1, 2.5, 2.8, 2.7)
+    assert bend(cmd, view, 1.0, cfg, 1.0, None).v == pytest.approx(0.3)  # not measured yet
+    slow = bend(cmd, view, 1.0, cfg, 1.0, 0.25)
+    assert slow.v == pytest.approx(0.075) and slow.u == 1.0  # v / u_delivered = 0.3 m
+    assert bend(cmd, view, 1.0, cfg, 1.0, 0.05).v == pytest.approx(0.06)  # the floor, 0.2
+    off = supervisor(commit={"speed": 0.3, "min_u": 1.0}).config
+    assert bend(cmd, view, 1.0, off, 1.0, 0.25).v == pytest.approx(0.3)
+
+
+def test_supervisor_slows_a_committed_turn_on_a_body_that_slips() -> None:
+    """Closed loop on scripted readings: a body that delivers a quarter of the commanded
+    rate (the skid-steer at 0.3 m/s) gets committed act phases at a quarter of
+    commit.speed once that has been measured; a unicycle keeps commit.speed."""
+
+    def act_speeds(slip: float) -> list[float]:
+        sup = supervisor(
+            sense_act={"enabled": True, "sense_s": 0.4, "act_s": 0.25},
+            commit={"speed": 0.3, "min_u": 1.0, "match_radius": 0.2, "max_heading_rad": 3.0},
+        )
+        heading, t, out = 0.0, 0.0, []
+        for _ in range(round(6.0 * FPS)):
+            d = sup.step(t, rd(3.0, 3.1, 2.5, 2.8, 2.7), Motion(heading=heading))
+            if d.command.phase == "act" and sup.manoeuvre is not None:
+                out.append(d.command.v)
+            heading += slip * d.command.u / FPS
+            t += 1.0 / FPS
+        return out
+
+    skid, unicycle = act_speeds(0.25), act_speeds(1.0)
+    assert skid and unicycle
+    assert skid[-1] == pytest.approx(0.075, abs=0.01)
+    assert min(unicycle) == pytest.approx(0.3)
