@@ -55,7 +55,7 @@ controllers:
 gaze: {enabled: true, source: motion, range_rad: 0.9, recentre_rate_rad_s: 1.5, settle_s: 0.5, handling: discard}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
-  sense_act: {enabled: false, window_s: 0.4}
+  sense_act: {enabled: false, window_s: 0.4, min_fraction: 0.5}
   classify: {turn_tau_s: 4.0}
   blind: {action: slow, speed: 0.3}
   rules:

@@ -98,7 +98,8 @@ class Supervisor:
         #: a stabilised camera's heading relative to the body (tauframe/core/gaze.py),
         #: passed to the laws as ``state.extras["camera_pan"]``; None: a fixed camera
         self.camera_pan: float | None = None
-        self._window_c = ReadingWindow(config.sense_act.window_s)  # continuous only
+        sa = config.sense_act  # continuous only:
+        self._window_c = ReadingWindow(sa.window_s, sa.min_fraction)
 
     # -- classification and selection ------------------------------------------------
     def history(self, t: float) -> History | None:
