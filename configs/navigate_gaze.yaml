@@ -52,7 +52,8 @@ controllers:
     pairs:
       - {left: fl, right: fr, k: 0.5}
       - {left: l, right: r, k: 0.385}
-gaze: {enabled: true, source: motion, range_rad: 0.9, recentre_rate_rad_s: 1.5, settle_s: 0.5, handling: discard}
+gaze: {enabled: true, source: motion, range_rad: 0.9, recentre_rate_rad_s: 1.5, settle_s: 0.5, handling: discard,
+       turn_camera: stabilise}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
   sense_act: {enabled: false, window_s: 0.4, min_fraction: 0.5}

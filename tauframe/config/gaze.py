@@ -44,7 +44,13 @@ class GazeConfig(Strict):
     turns away, and ``follow_k`` would pull the body back to it (measured: L
     corners ended at the end wall). So in a turn the gaze recentres and the camera
     then turns with the body, as a fixed camera does; stabilisation resumes when
-    the class is no longer ``turn``.
+    the class is no longer ``turn``. ``turn_camera: stabilise`` keeps the camera
+    stabilised in the turn instead (follow_k is still off, so the body turns away
+    from the camera's heading at the turn law's rate, and the camera recentres when
+    it passes ``range_rad``): a camera turning with the body at the corner law's
+    0.5-1 rad/s, with no sense/act and no derotation, reads tau 0.2-0.8 s where the
+    truth is 5-15 s, so the class stayed ``turn`` and the body spun (S world, seed 0,
+    3 rad).
     """
 
     enabled: bool = Field(False, description="steer the camera's pan joint (needs one)")
@@ -70,6 +76,11 @@ class GazeConfig(Strict):
     turn_with_body: bool = Field(
         True,
         description="in a turn (class 'turn'): recentre and turn with the body, no follow_k",
+    )
+    turn_camera: Literal["body", "stabilise"] = Field(
+        "body",
+        description="turn_with_body: the camera in a turn, recentred and turning with the"
+        " body, or still stabilised (follow_k off; recentred at range_rad)",
     )
     handling: Literal["discard", "derotate"] = Field(
         "discard", description="the recentring frames' flow: hold the last decision, or derotate"

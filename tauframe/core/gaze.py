@@ -112,7 +112,8 @@ class Gaze:
         in the supervisor's class ``env``."""
         c = self.config
         w = self._body_rate(command, motion)
-        if self._turning(env):
+        with_body = self._turning(env) and c.turn_camera == "body"
+        if with_body:
             w = 0.0  # in a corner the camera turns with the body (after recentring)
             self._recentre_to_centre = abs(self._pan) > c.deadband_rad
         if abs(w) <= c.straight_rad_s and abs(float(command.u)) <= c.straight_rad_s:
@@ -136,7 +137,7 @@ class Gaze:
             if dt > 0 and abs(rate) * dt > abs(self._pan):
                 rate = -self._pan / dt
             mode = "recentre"
-        elif self._turning(env):
+        elif with_body:
             mode = "turn"
         elif settled:
             mode = "hold"

@@ -188,3 +188,40 @@ def test_gaze_in_a_corner_recentres_and_turns_with_the_body() -> None:
     assert (aim.rate, mode) == (0.0, "turn")
     aim, mode = gaze.aim(0.3, Command(0.5, 0.8), None, "corridor")
     assert (aim.rate, mode) == (pytest.approx(-0.8), "stabilise")
+
+
+def test_continuous_window_min_fraction_drops_a_roi_seen_in_one_frame() -> None:
+    """A central ROI read in one frame of the window (a few features near the FOE) is
+    no reading with min_fraction 0.5; the median of the frames that have one holds."""
+    from tauframe.core.types import RoiReading
+    from tauframe.core.window import ReadingWindow
+
+    loose, strict = ReadingWindow(0.4), ReadingWindow(0.4, min_fraction=0.5)
+    c_values = [None, None, 0.6, None, None, None]  # one frame in six sees the centre
+    l_values = [4.4, 4.5, None, 4.3, 4.6, 4.4]  # a side ROI seen in five of six
+    for k, (c, lv) in enumerate(zip(c_values, l_values, strict=True)):
+        frame = {"c": RoiReading("c", c, 5 if c else 2), "l": RoiReading("l", lv, 15)}
+        a, b = loose.add(k / 15, frame), strict.add(k / 15, frame)
+    assert a["c"].value == pytest.approx(0.6)  # one frame's outlier decides: "turn"
+    assert b["c"].value is None
+    assert b["l"].value == pytest.approx(4.4)
+    assert a["l"].value == b["l"].value
+
+
+def test_gaze_in_a_corner_with_turn_camera_stabilise_keeps_cancelling() -> None:
+    """turn_camera: stabilise: in class 'turn' the camera still cancels the body's
+    yaw (no recentring on entry), follow_k leaves the turn law's u alone, and the
+    camera recentres only past range_rad."""
+    cfg = GazeConfig(enabled=True, source="command", range_rad=0.3, turn_camera="stabilise")
+    gaze = Gaze(cfg)
+    pan, modes, rates = 0.05, [], []  # off centre: 'body' would recentre first
+    for k in range(8):
+        gaze.observe(k * DT, Motion(pan=pan))
+        assert gaze.steer(Command(0.5, 0.8), "turn").u == 0.8
+        aim, mode = gaze.aim(k * DT, Command(0.5, 0.8), None, "turn")
+        modes.append(mode)
+        rates.append(aim.rate)
+        pan += aim.rate * DT
+    first = modes.index("recentre")
+    assert modes[:first] == ["stabilise"] * first and first == 5  # 0.05 - 5 x 0.08 < -0.3
+    assert rates[:first] == pytest.approx([-0.8] * first)
