@@ -14,8 +14,12 @@
 # cycle (0.25 / 0.65 = 0.385), since a continuous law acts on every frame where
 # sense/act acted a third of the time (docs/ablations.md, continuous_k038); each
 # decision from the per-ROI median of the last 0.4 s of readings
-# (supervisor.sense_act.window_s, as a sense window averaged them); r from the focus
-# of expansion (a stabilised camera does not look where the body goes).
+# (supervisor.sense_act.window_s, as a sense window averaged them), a ROI's median
+# only where half the window's frames had a reading (min_fraction: one frame's
+# outlier in the central ROI, near the FOE, otherwise reads as a wall ahead); r from
+# the focus of expansion (a stabilised camera does not look where the body goes); in
+# a turn the camera stays stabilised (gaze.turn_camera: stabilise): turning with the
+# body, with no sense/act and no derotation, its tau read rotation (docs/gaze.md).
 version: 1
 seed: 0
 platform:
