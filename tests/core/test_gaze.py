@@ -225,3 +225,35 @@ def test_gaze_in_a_corner_with_turn_camera_stabilise_keeps_cancelling() -> None:
     first = modes.index("recentre")
     assert modes[:first] == ["stabilise"] * first and first == 5  # 0.05 - 5 x 0.08 < -0.3
     assert rates[:first] == pytest.approx([-0.8] * first)
+
+
+def test_supervisor_continuous_window_needs_min_fraction_of_frames() -> None:
+    """Continuous control with window_s: the supervisor's window takes the sense
+    window's min_fraction, so one frame's central outlier does not classify a turn."""
+    from tauframe.plugins.controllers.tau_balancing import TauBalancing, TauBalancingConfig
+    from tauframe.plugins.controllers.turn import Turn, TurnConfig
+
+    from tauframe.config.settings import SupervisorConfig
+    from tauframe.core.supervisor import Supervisor
+    from tauframe.core.types import RoiReading
+
+    def envs(min_fraction: float) -> list[str]:
+        sides = {"left": ["l", "fl"], "right": ["r", "fr"], "centre": "c"}
+        cfg = SupervisorConfig.model_validate(
+            {
+                "classify": {**sides, "turn_tau_s": 4.0},
+                "rules": [{"when": "corridor", "use": "b"}, {"when": "turn", "use": "t"}],
+                "sense_act": {"enabled": False, "window_s": 0.4, "min_fraction": min_fraction},
+            }
+        )
+        laws = {"b": TauBalancing(TauBalancingConfig(v=1.0)), "t": Turn(TurnConfig())}
+        sup, out = Supervisor(cfg, laws), []
+        for k in range(8):
+            c = 0.6 if k == 2 else None  # the centre seen in one frame only
+            taus = {"fl": 3.0, "l": 4.5, "c": c, "r": 4.6, "fr": 3.1}
+            readings = {n: RoiReading(n, v, 30 if v else 2) for n, v in taus.items()}
+            out.append(sup.step(k / 15, readings).env)
+        return out
+
+    assert "turn" in envs(0.0)  # the one frame's 0.6 s decides
+    assert envs(0.5) == ["corridor"] * 8
