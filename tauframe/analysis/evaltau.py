@@ -97,8 +97,10 @@ def evaluate(
     views: int = 5,
     max_reproj: float = 2.0,
     max_frames: int | None = None,
+    parallax: tuple[float, float] = (3.0, 0.0),
 ) -> dict[str, Any]:
-    """Run the perception over ``seq`` and score its tau against the truth."""
+    """Run the perception over ``seq`` and score its tau against the truth; ``parallax``:
+    the corner truth's conditioning test (ratio to the residual, minimum angle in deg)."""
     c = config
 
     def stage(kind: str, cfg: StageConfig) -> Any:
@@ -112,7 +114,12 @@ def evaluate(
     regions = layout.regions(seq.camera.width, seq.camera.height)
     truth = GroundTruth(seq, speed, views, max_reproj)
     # with poses, a second truth from the evaluator's own corners (truthpoints)
-    corners = CornerTruth(seq.camera, views) if seq.poses is not None else None
+    ratio, angle = parallax
+    corners = (
+        CornerTruth(seq.camera, views, min_parallax_ratio=ratio, min_parallax_deg=angle)
+        if seq.poses is not None
+        else None
+    )
     ind = Scores(regions)
     est: list[FloatArray] = []
     true: list[FloatArray] = []
@@ -195,7 +202,7 @@ def evaluate(
     }
     if corners is None:  # depth (disparity) or an assumed speed: the one truth there is
         return {**common, **from_tracks}
-    primary = ind.report(regions)
+    primary = {**ind.report(regions), "parallax_ratio": ratio, "min_parallax_deg": angle}
     # the independent truth is the figure; the truth triangulated from the scored
     # tracks stays only as the labelled second number
     return {
@@ -220,6 +227,7 @@ class Scores:
         self.ratios: list[FloatArray] = []
         self.where: list[FloatArray] = []
         self.values: dict[str, list[float]] = {r.name: [] for r in regions}
+        self.coverage: dict[str, list[float]] = {r.name: [] for r in regions}
 
     def add(
         self, field: TauField, tt: FloatArray, regions: list[Roi], stats: RoiStatistics
@@ -228,17 +236,22 @@ class Scores:
         self.ratios.append(field.tau[ok] / tt[ok])
         self.where.append(field.points[ok])
         _roi_values(field, ok, tt, regions, stats, self.values)
+        for roi in regions:
+            inside = roi.contains(field.points)
+            if inside.sum() >= stats.min_count:
+                self.coverage[roi.name].append(float((inside & ok).sum() / inside.sum()))
 
     def report(self, regions: list[Roi]) -> dict[str, Any]:
         ratios = np.concatenate([np.zeros(0), *self.ratios])
         pts = np.concatenate([np.zeros((0, 2)), *self.where])
         per_roi = {}
         for roi in regions:
-            vr = self.values[roi.name]
-            per_roi[roi.name] = {
+            n, vr = roi.name, self.values[roi.name]
+            per_roi[n] = {
                 **ratio_stats(ratios[roi.contains(pts)]),
                 "value_ratio": _r(float(np.median(vr))) if vr else None,
                 "value_frames": len(vr),
+                "truth_coverage": _r(float(np.median(c)), 3) if (c := self.coverage[n]) else None,
             }
         return {"truth": "corners", **ratio_stats(ratios), "per_roi": per_roi}
 
@@ -294,6 +307,8 @@ class EvalOptions:
     views: int = 5  # tracked positions triangulated per feature
     max_reproj_px: float = 2.0
     max_frames: int | None = None
+    parallax_ratio: float = 3.0  # the corner truth's conditioning (truthpoints)
+    min_parallax_deg: float = 0.0
 
 
 def eval_tau_command(path: Path, opts: EvalOptions, as_json: bool = False) -> int:
@@ -322,9 +337,10 @@ def eval_tau_command(path: Path, opts: EvalOptions, as_json: bool = False) -> in
     seq = load_sequence(path, opts.camera, opts.baseline, opts.fps)
     if opts.speed is not None and seq.poses is not None:
         raise UserError(f"--speed: {path} has poses.txt; --speed is for folders without poses")
-    report = evaluate(
-        seq, config, registry, opts.speed, opts.views, opts.max_reproj_px, opts.max_frames
-    )
+    if opts.parallax_ratio < 0 or opts.min_parallax_deg < 0:
+        raise UserError("--parallax-ratio and --min-parallax-deg must be >= 0")
+    args = (opts.speed, opts.views, opts.max_reproj_px, opts.max_frames)
+    report = evaluate(seq, config, registry, *args, (opts.parallax_ratio, opts.min_parallax_deg))
     if as_json:
         print(json.dumps(report))
     else:

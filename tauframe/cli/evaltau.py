@@ -47,6 +47,21 @@ def add_parser(sub: Any) -> None:
         default=2.0,
         help="a feature whose 3-D point misses its track by more has no truth",
     )
+    sp.add_argument(
+        "--parallax-ratio",
+        type=float,
+        default=3.0,
+        metavar="K",
+        help="with poses: the evaluator's corner has a truth when its parallax (px) is at"
+        " least K times its own rms reprojection residual (0: off)",
+    )
+    sp.add_argument(
+        "--min-parallax-deg",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="with poses: and when its rays meet at DEG or more (the old rule: 0.5, ratio 0)",
+    )
     sp.add_argument("--max-frames", type=int, metavar="N", help="use the first N frames")
     sp.set_defaults(handler=handle)
 
@@ -64,5 +79,7 @@ def handle(args: argparse.Namespace) -> int:
         views=args.views,
         max_reproj_px=args.max_reproj_px,
         max_frames=args.max_frames,
+        parallax_ratio=args.parallax_ratio,
+        min_parallax_deg=args.min_parallax_deg,
     )
     return eval_tau_command(Path(args.path), options, as_json=args.json)

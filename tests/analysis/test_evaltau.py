@@ -116,6 +116,11 @@ def write_images(folder: Path, n: int = 3) -> None:
             ["--camera", "500,500,32,24", "--set", "rois.estimator_rois=[zz]"],
             r"rois\.estimator_rois: ROI 'zz' is not in the layout",
         ),
+        (
+            "poses",
+            ["--camera", "500,500,32,24", "--parallax-ratio", "-1"],
+            r"--parallax-ratio and --min-parallax-deg must be >= 0",
+        ),
     ],
 )
 def test_evaltau_errors_are_one_line(

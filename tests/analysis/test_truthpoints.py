@@ -14,7 +14,7 @@ import pytest
 from tauframe.analysis.truthpoints import CornerTruth
 from tauframe.cli import main
 from tauframe.core.synthetic import PlaneScene
-from tauframe.core.types import Roi
+from tauframe.core.types import CameraModel, Roi
 
 
 def test_corner_truth_depths_match_the_plane() -> None:
@@ -68,6 +68,61 @@ def test_evaltau_reports_the_independent_truth_with_poses(
     assert abs(ind["median_ratio"] - 1) < 0.05 and abs(second["median_ratio"] - 1) < 0.05
     values = [s["value_ratio"] for s in ind["per_roi"].values() if s["value_ratio"] is not None]
     assert len(values) == 5 and all(0.9 <= v <= 1.1 for v in values)
+    # the conditioning rule it used, and how much of each ROI's estimates it covers
+    assert ind["parallax_ratio"] == 3.0 and ind["min_parallax_deg"] == 0.0
+    cover = [s["truth_coverage"] for s in ind["per_roi"].values()]
+    assert all(c is not None and 0.5 < c <= 1.0 for c in cover), cover
     assert main(["eval-tau", str(tmp_path)]) == 0  # the table: both truths, labelled
     out = capsys.readouterr().out
     assert "the evaluator's own corners" in out and "second number" in out
+
+
+def _forward_tracks(
+    rng: np.random.Generator, n: int = 400, noise_px: float = 0.1
+) -> tuple[CornerTruth, list[np.ndarray], np.ndarray]:
+    """Static points 15-100 m ahead within 80 px of the focus of expansion (KITTI's
+    camera, 1 m forward per frame): the centre ROI's geometry on a road. Returns a
+    CornerTruth holding their 5-view tracks (``noise_px`` of tracking noise), the poses
+    and the points' true depth in the last frame."""
+    cam = CameraModel(718.856, 718.856, 607.19, 185.22, 1241, 376)
+    poses = [np.hstack([np.eye(3), np.array([[0.0], [0.0], [float(k)]])]) for k in range(5)]
+    offset = rng.uniform(-80, 80, (n, 2))
+    Z = np.exp(rng.uniform(np.log(15.0), np.log(100.0), n))  # depth in the last frame
+    X = np.column_stack([offset[:, 0] / cam.fx * Z, offset[:, 1] / cam.fy * Z, Z + 4.0])
+    truth = CornerTruth(cam, views=5)
+    for x, y, z in X:  # camera k sits k m along z
+        seen = [
+            np.array([cam.fx * x / (z - k) + cam.cx, cam.fy * y / (z - k) + cam.cy])
+            for k in range(5)
+        ]
+        truth.tracks.append([(k, p + rng.normal(0, noise_px, 2)) for k, p in enumerate(seen)])
+    return truth, poses, Z
+
+
+def test_corner_truth_keeps_the_far_points_a_fixed_parallax_angle_drops() -> None:
+    """Near the focus of expansion a fixed 0.5 deg parallax keeps only the near points
+    (parallax ~ baseline x angle off the FOE / depth), so a ROI's truth is made of its
+    near part; the test against the point's own residual keeps far points too, with
+    their depth within a few percent, and still refuses a point right at the FOE."""
+    truth, poses, Z = _forward_tracks(np.random.default_rng(5))
+    truth._triangulate(4, poses)
+    assert len(truth.points) > 0.7 * len(Z)
+    got = truth.depth_at(truth.points)
+    # each kept point's depth against its own truth (nearest track end)
+    ends = np.array([t[-1][1] for t in truth.tracks])
+    idx = np.argmin(((truth.points[:, None, :] - ends[None]) ** 2).sum(axis=2), axis=1)
+    err = truth.depths / Z[idx] - 1
+    assert abs(float(np.median(err))) < 0.01 and float(np.percentile(np.abs(err), 90)) < 0.1
+    far = Z[idx] > 50
+    assert far.sum() > 0.3 * (Z > 50).sum() and abs(float(np.median(err[far]))) < 0.03
+    assert np.isfinite(got).all()
+    old = CornerTruth(truth.camera, views=5, min_parallax_deg=0.5, min_parallax_ratio=0.0)
+    old.tracks = truth.tracks
+    old._triangulate(4, poses)
+    kept_far = (old.depths > 50).sum()
+    assert len(old.points) < 0.5 * len(truth.points) and kept_far < 0.1 * (Z > 50).sum()
+    # a point on the focus of expansion has no parallax at all: never a truth
+    at_foe = [(k, np.array([607.19, 185.22])) for k in range(5)]
+    truth.tracks = [at_foe]
+    truth._triangulate(4, poses)
+    assert len(truth.points) == 0
