@@ -107,6 +107,18 @@ class CentreConfig(BaseModel):
         description="drop features whose derotated flow points more than this off the"
         " radial direction about the centre (moving objects, bad tracks; in n_dropped)",
     )
+    derotation: Literal["linear", "exact"] = Field(
+        "linear",
+        description="linear: subtract the rotational flow at the interval's midpoint;"
+        " exact: turn the previous position's ray by the interval's rotation (2-3 % of"
+        " tau apart at 2.5 deg per frame)",
+    )
+    at: Literal["interval", "frame"] = Field(
+        "interval",
+        description="interval: the tau of the flow's own time (forward form: the previous"
+        " frame's, midpoint: the interval's middle); frame: moved to the current frame"
+        " (minus dt, or dt / 2), the time a steering law acts at",
+    )
 
 
 def estimate_foe(
@@ -172,9 +184,10 @@ class FoeCentre:
     """The tau centre of one estimator: a fixed point, or (``foe``) the smoothed focus
     of expansion, which is why it keeps state between frames."""
 
-    def __init__(self, centre: str, settings: FoeSettings) -> None:
+    def __init__(self, centre: str, settings: FoeSettings, exact: bool = False) -> None:
         self.centre = centre
         self.settings = settings
+        self.exact = exact  # derotation: exact
         self.foe: FloatArray | None = None  # the FOE used for the last frame
         self.velocity: FloatArray | None = None  # the frame's measured velocity, if given
         self.pan: float | None = None  # centre: pan, the joint's angle at this frame
@@ -186,7 +199,7 @@ class FoeCentre:
         the FOE of the (derotated) flow, the principal point as first prior and
         fallback; or (``source``) from the image of the measured velocity."""
         fixed: Centre = "image_centre" if self.centre == "image_centre" else "principal_point"
-        r, v = flow_terms(flow, camera, fixed, form, omega)
+        r, v = flow_terms(flow, camera, fixed, form, omega, self.exact)
         if self.centre == "pan" and self.pan is not None:
             # a camera panned left of the body sees the body's heading to the right
             return r - np.array([camera.fx * math.tan(self.pan), 0.0]), v
@@ -201,7 +214,9 @@ class FoeCentre:
         prior = pp if self.foe is None else self.foe
         if s.source == "velocity_prior" and heading is not None:
             prior = heading
-        mid = (flow.points0 + flow.points) / 2.0
+        # points on the flow lines: exactly derotated, p1 (or (p0' + p1) / 2) in the
+        # current frame's orientation; linearly, the interval's midpoint
+        mid = r + pp if self.exact else (flow.points0 + flow.points) / 2.0
         got, found = estimate_foe(mid, v, prior, s, flow.dt or 1.0, float(camera.width), pp)
         if found:
             self.foe = got if self.foe is None else (1 - s.smoothing) * self.foe + s.smoothing * got
@@ -251,7 +266,7 @@ class Centred:
 
     def __init__(self, config: CentreConfig) -> None:
         self.config = config
-        self.centre = FoeCentre(config.centre, config.foe)
+        self.centre = FoeCentre(config.centre, config.foe, config.derotation == "exact")
         # the pipeline calls observe(frame) only on a stage that has it; a stage that
         # reads the frame is one the conformance checks treat as such, so the attribute
         # exists only where the config needs the frame
@@ -273,3 +288,15 @@ class Centred:
     ) -> tuple[FloatArray, FloatArray]:
         derotate = omega if self.config.derotate else None
         return self.centre.terms(flow, camera, form, derotate)
+
+    def lag(self, form: Form, dt: float) -> float:
+        """How much older than the current frame the flow's tau is (``at: frame``
+        subtracts it). A forward difference r1 dt / (r1 - r0) is Z0 / v, the previous
+        frame's tau, and the midpoint form (Z0 + Z1) / (2 v), the interval's middle;
+        at a constant approach tau falls by one second per second, so the current
+        frame's is that minus dt or dt / 2 (exact for a static point: the synthetic
+        check in tests/plugins/test_tau_lag.py; on kitti_turn_seq the forward form
+        read 1.034x in fl, 1.011x in c on noise-free flows from the poses)."""
+        if self.config.at == "interval":
+            return 0.0
+        return dt if form == "forward" else dt / 2.0

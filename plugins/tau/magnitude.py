@@ -68,9 +68,11 @@ class MagnitudeTau(Centred):
         r, v = self.terms(flow, camera, omega, c.form)
         speed = np.hypot(v[:, 0], v[:, 1])
         with np.errstate(divide="ignore", invalid="ignore"):
-            tau = np.hypot(r[:, 0], r[:, 1]) / speed
+            tau = np.hypot(r[:, 0], r[:, 1]) / speed - self.lag(c.form, flow.dt)
         agree = consistent(r, v, flow.dt, c.reject_deg)
         ok = keep(tau, speed, c.min_flow_px_s) & agree
+        if c.at == "frame":
+            ok &= tau > 0  # passed during the interval (or noise): no time left to read
         return field(flow, tau, r, v, ok, agree)
 
 

@@ -65,7 +65,7 @@ class RadialTau(Centred):
         rr = np.einsum("ij,ij->i", r, r)
         rv = np.einsum("ij,ij->i", r, v)
         with np.errstate(divide="ignore", invalid="ignore"):
-            tau = rr / rv
+            tau = rr / rv - self.lag(c.form, flow.dt)
             radial_speed = np.abs(rv) / np.sqrt(rr)
         agree = consistent(r, v, flow.dt, c.reject_deg)
         ok = keep(tau, radial_speed, c.min_flow_px_s) & agree

@@ -44,30 +44,62 @@ def centre_point(camera: CameraModel, which: Centre) -> FloatArray:
 
 
 def flow_terms(
-    flow: Flow, camera: CameraModel, centre: Centre, form: Form, omega: FloatArray | None
+    flow: Flow,
+    camera: CameraModel,
+    centre: Centre,
+    form: Form,
+    omega: FloatArray | None,
+    exact: bool = False,
 ) -> tuple[FloatArray, FloatArray]:
     """The position r (from the centre) and the translational image velocity v of each
     feature, the two ingredients of every tau.
 
-    ``v = (p1 - p0) / dt`` is a central difference, i.e. the velocity at the middle of
-    the interval, so the rotational flow is evaluated at the midpoint (p0 + p1) / 2
-    (for either form): evaluated at p1 instead, the derotated tau on kitti_turn_seq
-    is ~11 % high instead of ~3 %. ``form`` picks where r is taken:
+    With ``omega`` the depth-free rotational flow (:func:`rotational_flow`) is
+    subtracted, evaluated at the interval's midpoint (at p1 instead the derotated tau
+    on kitti_turn_seq is ~11 % high instead of ~3 %), and p0' = p0. With ``exact`` the
+    rotation is undone exactly instead (:func:`rotated_into_current`): the previous
+    position's ray is turned by the interval's rotation exp([omega dt]) into the
+    current frame's orientation, p0', so v = (p1 - p0') / dt is the translational
+    displacement in the current frame's coordinates, radiating from the image of the
+    current frame's velocity. The two agree to second order; at KITTI's 2.5 deg per
+    frame the linear one leaves 1-3 % of tau at the image's sides (noise-free flows
+    from the poses: fl 1.034x, fr 1.012x forward; exact and ``at: frame``: 1.000x;
+    tests/plugins/test_tau_lag.py). ``form`` picks where r is taken:
 
     - ``forward``: r = p1 - c (the paper). For motion along the axis r ~ 1/Z, so
       r1 dt / (r1 - r0) = Z0 / v: the tau of the *previous* frame, one frame (dt) high.
-    - ``midpoint``: r = (p0 + p1) / 2 - c gives (Z0 + Z1) / (2 v), the exact tau at the
-      interval's midpoint time, i.e. half a frame (dt / 2) above the current frame's.
+    - ``midpoint``: r = (p0' + p1) / 2 - c gives (Z0 + Z1) / (2 v), the exact tau at
+      the interval's midpoint time, i.e. half a frame (dt / 2) above the current
+      frame's.
 
-    With ``omega`` None (unknown) the flow is used as measured.
+    (a tau stage's ``at: frame`` removes that lag.) With ``omega`` None (unknown) the
+    flow is used as measured.
     """
     c = centre_point(camera, centre)
-    mid = (flow.points0 + flow.points) / 2.0
-    v = flow.velocities
-    if omega is not None and len(flow):
-        v = v - rotational_flow(mid, camera, omega)
-    r = (mid if form == "midpoint" else flow.points) - c
+    p0, v = flow.points0, flow.velocities
+    if omega is not None and len(flow) and exact and flow.dt > 0:
+        p0 = rotated_into_current(flow.points0, camera, omega * flow.dt)
+        v = (flow.points - p0) / flow.dt
+    elif omega is not None and len(flow):
+        v = v - rotational_flow((flow.points0 + flow.points) / 2.0, camera, omega)
+    r = ((p0 + flow.points) / 2.0 if form == "midpoint" else flow.points) - c
     return r, v
+
+
+def rotated_into_current(points: FloatArray, camera: CameraModel, rvec: FloatArray) -> FloatArray:
+    """Where the previous frame's pixels would be seen had the camera only rotated by
+    ``rvec`` (axis-angle, the previous camera's coordinates; omega dt of
+    :func:`angular_velocity`): each ray d becomes R^T d with R = exp([rvec])."""
+    R = rotation_matrix(np.asarray(rvec, dtype=float))
+    x = (points[:, 0] - camera.cx) / camera.fx
+    y = (points[:, 1] - camera.cy) / camera.fy
+    d = np.stack([x, y, np.ones_like(x)], axis=1) @ R  # row-wise R^T d
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out: FloatArray = np.stack(
+            [camera.fx * d[:, 0] / d[:, 2] + camera.cx, camera.fy * d[:, 1] / d[:, 2] + camera.cy],
+            axis=1,
+        )
+    return out
 
 
 def rotation_vector(R: FloatArray) -> FloatArray:

@@ -116,7 +116,14 @@ def kitti_report(path: Path, *sets: str, camera: str | None = None) -> dict[str,
 
     registry = load_registry()
     # replay_kitti.yaml's tracker and ROIs, the centre pinned to the principal point
-    pinned = ["tau.centre=principal_point", "tau.foe.source=flow", *sets]
+    # (and the derotation and time of the figures below: linear, the flow's interval)
+    pinned = [
+        "tau.centre=principal_point",
+        "tau.foe.source=flow",
+        "tau.derotation=linear",
+        "tau.at=interval",
+        *sets,
+    ]
     config = perception_config("configs/replay_kitti.yaml", pinned, path, registry)
     seq = load_sequence(path, camera, 0.573 if camera else None)
     return evaluate(seq, config, registry)
