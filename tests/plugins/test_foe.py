@@ -269,9 +269,10 @@ def test_foe_velocity_prior_and_which_stages_observe() -> None:
 @pytest.mark.data
 def test_foe_from_the_poses_velocity_on_the_kitti_excerpts(shared_data: Path) -> None:
     """What docs/perception.md reports: with the FOE at the image of the poses'
-    velocity, every ROI of kitti_forward_ch8 is within 0.90-1.10x the disparity
-    truth (the centre 1.06x, 0.85x from the principal point), and the centre of
-    kitti_turn_seq reads 1.17x the corners' truth (1.27x from the principal point)."""
+    velocity (configs/replay_kitti.yaml: exact derotation, the current frame's tau),
+    every ROI of both KITTI excerpts is within 0.95-1.05x its independent truth
+    (kitti_forward_ch8: disparity; kitti_turn_seq: the evaluator's corners, which
+    cover most of the centre ROI's features)."""
     from tauframe.analysis.evaltau import evaluate, perception_config
     from tauframe.analysis.groundtruth import load_sequence
     from tauframe.extend.manager import load_registry
@@ -288,10 +289,13 @@ def test_foe_from_the_poses_velocity_on_the_kitti_excerpts(shared_data: Path) ->
         seq = load_sequence(path, camera, 0.573 if camera else None)
         got[name] = evaluate(seq, config, registry)
     ch8 = got["kitti_forward_ch8"]["per_roi"]
-    assert all(0.90 <= s["value_ratio"] <= 1.10 for s in ch8.values()), ch8
+    assert all(0.95 <= s["value_ratio"] <= 1.05 for s in ch8.values()), ch8
     turn = got["kitti_turn_seq"]
-    assert turn["truth"] == "corners" and 1.0 < turn["per_roi"]["c"]["value_ratio"] < 1.22
-    assert all(0.95 <= turn["per_roi"][k]["value_ratio"] <= 1.05 for k in ("fl", "l", "r", "fr"))
+    assert turn["truth"] == "corners", turn["truth"]
+    assert all(0.95 <= s["value_ratio"] <= 1.05 for s in turn["per_roi"].values()), turn
+    assert (
+        turn["per_roi"]["c"]["value_frames"] >= 20 and turn["per_roi"]["c"]["truth_coverage"] > 0.8
+    )
 
 
 def test_pan_centre_is_where_the_body_heads_in_a_panned_camera() -> None:
