@@ -227,11 +227,7 @@ def open_side(
             if abs(lv - rv) >= OUTER_MARGIN * (lv + rv):
                 return 1.0 if lv > rv else -1.0
             break
-    score, total = 0.0, 0.0
-    for ln, rn in pairs:
-        lv, rv = usable(readings, ln), usable(readings, rn)
-        if lv is not None and rv is not None:
-            score, total = score + lv - rv, total + lv + rv
+    score, total = pair_sums(readings, cfg)
     if total > 0.0 and abs(score) >= 0.02 * total:
         return 1.0 if score > 0 else -1.0
     gone = emptied(readings, cfg, history) if cfg.empty is not None else set()
@@ -257,6 +253,17 @@ def open_side(
     if total > 0.0 and score != 0.0:
         return 1.0 if score > 0 else -1.0
     return 1.0 if prefer == "left" else -1.0
+
+
+def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
+    """sum(left - right) and sum(left + right) over the mirrored pairs that both have a
+    tau: the first positive, more room on the left."""
+    score = total = 0.0
+    for ln, rn in zip(cfg.left or [], cfg.right or [], strict=False):
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is not None and rv is not None:
+            score, total = score + lv - rv, total + lv + rv
+    return score, total
 
 
 #: open_side: the seen side reads at least this many times the centre's tau

@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.classify import History, inner, open_side, usable
+from tauframe.core.classify import History, inner, open_side, pair_sums, usable
 from tauframe.core.types import Command, Motion, Readings
 
 
@@ -150,11 +150,7 @@ def choose_direction(
 def free_score(readings: Readings, config: SupervisorConfig) -> float:
     """sum(left - right) / sum(left + right) over the mirrored pairs that both have a
     tau: positive, more room on the left. 0 without such a pair."""
-    score = total = 0.0
-    for ln, rn in zip(config.classify.left or [], config.classify.right or [], strict=False):
-        lv, rv = usable(readings, ln), usable(readings, rn)
-        if lv is not None and rv is not None:
-            score, total = score + lv - rv, total + lv + rv
+    score, total = pair_sums(readings, config.classify)
     return score / total if total > 0.0 else 0.0
 
 
@@ -204,8 +200,8 @@ def bend(
     if isinstance(max_u, int | float) and max_u >= 0:
         u = max(-float(max_u), min(float(max_u), u))
     v = cmd.v
-    close = [x for n in inner(config.classify) if (x := usable(readings, n)) is not None]
-    if c.stop_tau_s is not None and close and min(close) < c.stop_tau_s:
+    nearest_tau = inner_room(readings, config, 1.0)  # at 1 m/s: metres are seconds
+    if c.stop_tau_s is not None and nearest_tau is not None and nearest_tau < c.stop_tau_s:
         v = 0.0
     if c.speed is not None:
         scale = 1.0

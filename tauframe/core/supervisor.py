@@ -231,8 +231,10 @@ class Supervisor:
         drives the lag-aware act phases and the exits of committed manoeuvres."""
         before = self.heading.value
         self.heading.update(t, motion)
-        if self._t_prev is not None and before is not None and self.heading.value is not None:
-            self.yaw.update(self._u, t - self._t_prev, self.heading.value - before)
+        h, t_prev = self.heading.value, self._t_prev
+        learn = self.config.commit.match_radius is not None  # only its user needs it
+        if learn and t_prev is not None and before is not None and h is not None:
+            self.yaw.update(self._u, t - t_prev, h - before)
         if self.blind.came_along is None:
             self.blind.came_along = self.heading.value
         if self._t_prev is not None and t > self._t_prev:

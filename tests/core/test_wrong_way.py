@@ -11,7 +11,7 @@ from core.test_manoeuvre import BLIND, FPS, SIDES, Body, rd, supervisor
 
 from tauframe.config.settings import Classify, SupervisorConfig
 from tauframe.core.blind import BlindFallback
-from tauframe.core.classify import open_side
+from tauframe.core.classify import open_side, pair_sums
 from tauframe.core.manoeuvre import YawResponse, bend
 from tauframe.core.types import Command, Motion
 
@@ -24,7 +24,8 @@ def test_open_side_outer_pair_decides_over_a_yawed_inner_pair() -> None:
     yawed_l = rd(3.9, 3.6, 3.6, 4.1, 3.5)
     assert open_side(yawed_l, CFG, None) == 1.0
     # the pairs together lean right (-0.1): what the choice followed before
-    assert (3.9 - 3.5) + (3.6 - 4.1) < 0
+    score, total = pair_sums(yawed_l, CFG)
+    assert score == pytest.approx(-0.1) and total == pytest.approx(15.1)
     # an outer pair within 5 % says nothing: the pairs together decide, as before
     assert open_side(rd(3.0, 3.5, 3.6, 4.2, 3.1), CFG, None) == -1.0
     assert open_side(rd(3.1, 4.2, 3.6, 3.5, 3.0), CFG, None) == 1.0
