@@ -1,0 +1,54 @@
+"""A worker that dies mid-run (a pybullet segfault under load took down a 624-run
+sweep at run 185, and the other 439 were never run) costs only its own run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+from support import crashy
+
+from tauframe.experiments.executors import RETRIES, RunSpec, run_local
+
+
+def specs(modes: list[str | None]) -> list[RunSpec]:
+    return [
+        RunSpec(f"r{i:02d}", "v", None, i, {"crash": mode} if mode else {}, "")
+        for i, mode in enumerate(modes)
+    ]
+
+
+def sweep(tmp_path: Path, todo: list[RunSpec], workers: int) -> dict[str, dict[str, Any]]:
+    results: dict[str, dict[str, Any]] = {}
+
+    def done(spec: RunSpec, result: dict[str, Any]) -> None:
+        assert spec.name not in results, f"{spec.name} reported twice"
+        results[spec.name] = result
+
+    run_local(todo, tmp_path, workers, done, target=crashy.run)
+    return results
+
+
+@pytest.mark.slow
+def test_run_local_a_crashing_run_fails_alone_and_the_rest_run(tmp_path: Path) -> None:
+    todo = specs([None, None, None, "always", None, None, None, None])
+    results = sweep(tmp_path, todo, workers=2)
+    assert sorted(results) == [s.name for s in todo]
+    failed = {name for name, r in results.items() if r["status"] != "ok"}
+    assert failed == {"r03"}
+    assert results["r03"]["error"] == (
+        f"worker process died {RETRIES + 1} times (a crash or the memory limit)"
+    )
+    for spec in todo:
+        if spec.name != "r03":
+            assert (tmp_path / "runs" / spec.name / "summary.json").exists()
+
+
+@pytest.mark.slow
+def test_run_local_a_crash_under_load_is_tried_again(tmp_path: Path) -> None:
+    todo = specs([None, "once", None, None, "once", None])
+    results = sweep(tmp_path, todo, workers=2)
+    assert {name: r["status"] for name, r in results.items()} == {s.name: "ok" for s in todo}
+    # the pool was replaced after each crash: more than two worker processes served
+    assert len({r["pid"] for r in results.values()}) > 2
