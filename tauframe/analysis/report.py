@@ -21,6 +21,7 @@ import statistics
 from pathlib import Path
 from typing import Any
 
+from tauframe.analysis.failures import attribute, failure_table
 from tauframe.errors import DataError, UserError
 from tauframe.extend.registry import suggest
 
@@ -95,6 +96,10 @@ def collect(sweep_dir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
                 row["status"], row["error"] = "failed", f"{summary['error']}{where}"
             row.update(flatten(summary))
             row.update(roi_errors(folder))
+            if row["status"] == "ok":
+                why = attribute(folder, summary)
+                row["failure"] = why.kind or ""
+                row["turns_judged"], row["wrong_way_turns"] = why.turns, why.wrong_way
         elif (folder / "error.txt").is_file():
             lines = (folder / "error.txt").read_text().strip().splitlines()
             row["status"], row["error"] = "failed", lines[-1] if lines else "failed"
@@ -226,8 +231,30 @@ def write_results(sweep_dir: Path) -> list[dict[str, Any]]:
         "success: runs that reached the goal (or finished, without a goal) over all runs;",
     ]
     lines += ["mean ± std over the runs that finished. One row per run: results.csv.", ""]
+    lines += failure_lines(rows)
     (sweep_dir / "results.md").write_text("\n".join(lines))
     return rows
+
+
+def failure_lines(rows: list[dict[str, Any]]) -> list[str]:
+    """results.md's "Failures by kind" (tauframe.analysis.failures), when a run failed,
+    and the committed turns that went against the world's corner."""
+    lines: list[str] = []
+    head, cells = failure_table(rows)
+    if cells:
+        lines += ["## Failures by kind", ""]
+        lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        lines += ["| " + " | ".join(c) + " |" for c in cells]
+        lines += [""]
+    judged = sum(int(r.get("turns_judged") or 0) for r in rows)
+    if judged:
+        wrong = sum(int(r.get("wrong_way_turns") or 0) for r in rows)
+        lines += [
+            f"Committed turns near a corner: {judged}; against the corner's way: {wrong}"
+            f" ({100.0 * wrong / judged:.1f} %).",
+            "",
+        ]
+    return lines
 
 
 def _cell(value: Any) -> Any:

@@ -1,0 +1,156 @@
+"""Why a run failed, read from its run directory: one kind per failed run, and the
+committed turns that went against the world's corner.
+
+A robustness table that says "61 % success" tells a user nothing about what to
+change; one that says which behaviour was in force when the robot hit the wall does
+(issue 12: "every failure explained"). The kinds follow the supervisor's behaviours,
+in the order that attributes a collision to its likely cause rather than to the law
+that happened to be in force at the end:
+
+1. ``timeout``, or another non-goal outcome, as the summary says;
+2. ``collision in the first 3 s``: the start pose (off-centre, yawed) left no room;
+3. ``collision after a wrong-way turn``: the last committed turn before the
+   collision went against the world's next corner (needs the platform's centre
+   line, which the pybullet worlds record in summary.json);
+4. ``collision within 3 s of the blind fallback``: features were lost just before;
+5. ``collision in a committed turn``;
+6. ``collision on the <law> law``: the law of the last act phase.
+
+Everything is read, never re-run; a run directory without frames.csv gets the
+summary's outcome only.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+#: a collision this soon after the start is the start pose's
+START_S = 3.0
+#: a collision this soon after the blind fallback was in force is the fallback's
+BLIND_S = 3.0
+#: a committed turn is judged against a corner only within this many corridor widths
+#: of it (farther, it is an avoidance manoeuvre, not a corner)
+NEAR_CORNER_WIDTHS = 1.5
+#: when the platform does not say how wide the corridor is
+DEFAULT_WIDTH_M = 3.85
+
+
+@dataclass(frozen=True)
+class Attribution:
+    """One run: ``kind`` is None for a success; ``turns`` the committed turns judged
+    against a corner, ``wrong_way`` how many of them went the other way."""
+
+    kind: str | None
+    turns: int = 0
+    wrong_way: int = 0
+
+
+def attribute(run_dir: Path, summary: dict[str, Any]) -> Attribution:
+    """The attribution of one finished run (``summary``: its summary.json)."""
+    rows = _frames(run_dir / "frames.csv")
+    platform = summary.get("platform") if isinstance(summary.get("platform"), dict) else {}
+    judged = judge_turns(rows, platform or {})
+    turns, wrong = len(judged), sum(not ok for _, ok in judged)
+    if summary.get("success", True) and summary.get("outcome") in (None, "goal"):
+        return Attribution(None, turns, wrong)
+    outcome = summary.get("outcome")
+    if outcome != "collision":
+        return Attribution(str(outcome or "failed"), turns, wrong)
+    return Attribution(collision_kind(rows, judged), turns, wrong)
+
+
+def collision_kind(rows: list[dict[str, str]], judged: list[tuple[float, bool]]) -> str:
+    """The kind of a collision at the end of ``rows`` (see the module's docstring)."""
+    if not rows:
+        return "collision"
+    t_end = _num(rows[-1].get("t")) or 0.0
+    if t_end < START_S:
+        return f"collision in the first {START_S:g} s"
+    if judged and not judged[-1][1]:
+        return "collision after a wrong-way turn"
+    recent = [r for r in rows if (_num(r.get("t")) or 0.0) >= t_end - BLIND_S]
+    if any(r.get("law") == "blind" for r in recent):
+        return f"collision within {BLIND_S:g} s of the blind fallback"
+    acting = [r for r in rows if r.get("phase") in ("act", "continuous")]
+    if acting and acting[-1].get("env") == "turn":
+        return "collision in a committed turn"
+    law = acting[-1].get("law") if acting else None
+    return f"collision on the {law} law" if law else "collision"
+
+
+def judge_turns(rows: list[dict[str, str]], platform: dict[str, Any]) -> list[tuple[float, bool]]:
+    """(time, went the corner's way) of each committed turn that starts near one of the
+    centre line's corners, after the start. A committed turn is an act (or continuous)
+    row classed "turn" after one that was not; its way is the sign of u (+ left)."""
+    line = platform.get("centreline")
+    if not isinstance(line, list) or len(line) < 3 or not rows:
+        return []
+    pts = [(float(p[0]), float(p[1])) for p in line]
+    width = _num(platform.get("width_m")) or DEFAULT_WIDTH_M
+    out: list[tuple[float, bool]] = []
+    before = None
+    for row in rows:
+        if row.get("phase") not in ("act", "continuous"):
+            continue
+        env = row.get("env")
+        t, u = _num(row.get("t")), _num(row.get("u"))
+        x, y = _num(row.get("x")), _num(row.get("y"))
+        starts = env == "turn" and before != "turn"
+        before = env
+        if not starts or None in (t, u, x, y) or u == 0.0 or t < START_S:  # type: ignore[operator]
+            continue
+        way = corner_way(pts, x, y, NEAR_CORNER_WIDTHS * width)  # type: ignore[arg-type]
+        if way is not None:
+            out.append((t, math.copysign(1.0, u) == way))  # type: ignore[arg-type]
+    return out
+
+
+def corner_way(pts: list[tuple[float, float]], x: float, y: float, within: float) -> float | None:
+    """+1 (left) or -1 (right): the way the centre line turns at its interior vertex
+    nearest to (x, y), if that vertex is within ``within`` metres; else None."""
+    best: tuple[float, int] | None = None
+    for k in range(1, len(pts) - 1):
+        d = math.hypot(pts[k][0] - x, pts[k][1] - y)
+        if best is None or d < best[0]:
+            best = (d, k)
+    if best is None or best[0] > within:
+        return None
+    k = best[1]
+    (ax, ay), (bx, by), (cx, cy) = pts[k - 1], pts[k], pts[k + 1]
+    cross = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+    return None if cross == 0.0 else math.copysign(1.0, cross)
+
+
+def failure_table(rows: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
+    """results.md's "Failures by kind": one row per kind (most frequent first), a
+    column per world (when the sweep has worlds) and the total."""
+    failed = [r for r in rows if r.get("failure")]
+    worlds = sorted({str(r.get("world") or "") for r in rows} - {""})
+    kinds: dict[str, int] = {}
+    for r in failed:
+        kinds[r["failure"]] = kinds.get(r["failure"], 0) + 1
+    head = ["failure", *worlds, "all"]
+    cells = []
+    for kind in sorted(kinds, key=lambda k: (-kinds[k], k)):
+        per = [sum(r["failure"] == kind and r.get("world") == w for r in failed) for w in worlds]
+        cells.append([kind, *(str(n) if n else "" for n in per), str(kinds[kind])])
+    return head, cells
+
+
+def _frames(path: Path) -> list[dict[str, str]]:
+    if not path.is_file():
+        return []
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _num(value: Any) -> float | None:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        return None
+    return out if math.isfinite(out) else None

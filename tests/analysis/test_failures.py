@@ -1,0 +1,112 @@
+"""Failure attribution (analysis.failures): one kind per failed run, and committed
+turns judged against the world's corner, from the run directory alone."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tauframe.analysis.failures import attribute, collision_kind, corner_way, judge_turns
+from tauframe.analysis.report import write_results
+
+HEADER = "frame,t,phase,env,law,v,u,x,y,yaw"
+#: an L turning left at (8, 0), 3 m wide
+L_LEFT = {"centreline": [[0.0, 0.0], [8.0, 0.0], [8.0, 7.0]], "width_m": 3.0}
+
+
+def frames(
+    folder: Path, end_s: float, turn_at: float | None, turn_u: float, last_law: str = "corner"
+) -> None:
+    """Sense/act cycles of 0.4 / 0.2 s at 1 m/s along y = 0; from ``turn_at`` the act
+    phases are a committed turn with ``turn_u``, the last second runs ``last_law``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    rows, k, t = [HEADER], 0, 0.0
+    while t <= end_s + 1e-9:
+        act = (t % 0.6) >= 0.4 - 1e-9
+        turning = turn_at is not None and t >= turn_at
+        env = "turn" if turning and act else "corridor"
+        law = last_law if t >= end_s - 1.0 else ("corner" if turning else "balance")
+        u = turn_u if turning and act else 0.0
+        phase = "act" if act else "sense"
+        rows.append(f"{k},{t:.3f},{phase},{env},{law},1.0,{u},{min(t, 8.0):.3f},0.0,0.0")
+        k, t = k + 1, t + 0.1
+    (folder / "frames.csv").write_text("\n".join(rows) + "\n")
+
+
+def summary(outcome: str, platform: dict[str, Any] | None = None) -> dict[str, Any]:
+    return {"outcome": outcome, "success": outcome == "goal", "platform": platform or L_LEFT}
+
+
+def test_corner_way_is_the_turn_of_the_nearest_interior_vertex() -> None:
+    pts = [(0.0, 0.0), (8.0, 0.0), (8.0, 7.0), (16.0, 7.0)]  # an S: left, then right
+    assert corner_way(pts, 7.0, 0.0, 4.5) == 1.0
+    assert corner_way(pts, 8.0, 6.0, 4.5) == -1.0
+    assert corner_way(pts, 2.0, 0.0, 4.5) is None  # no corner within reach
+
+
+def test_attribute_a_turn_against_the_corner_is_the_collision_cause(tmp_path: Path) -> None:
+    frames(tmp_path, end_s=9.0, turn_at=7.0, turn_u=-1.0, last_law="blind")
+    why = attribute(tmp_path, summary("collision"))
+    assert (why.kind, why.turns, why.wrong_way) == ("collision after a wrong-way turn", 1, 1)
+
+
+def test_attribute_blind_fallback_before_a_collision(tmp_path: Path) -> None:
+    frames(tmp_path, end_s=9.0, turn_at=7.0, turn_u=1.0, last_law="blind")
+    why = attribute(tmp_path, summary("collision"))
+    assert (why.kind, why.turns, why.wrong_way) == (
+        "collision within 3 s of the blind fallback",
+        1,
+        0,
+    )
+
+
+@pytest.mark.parametrize(
+    ("end_s", "turn_at", "last_law", "outcome", "kind"),
+    [
+        (2.0, None, "balance", "collision", "collision in the first 3 s"),
+        (9.0, None, "wall_left", "collision", "collision on the wall_left law"),
+        (9.0, 7.0, "corner", "collision", "collision in a committed turn"),
+        (9.0, None, "balance", "timeout", "timeout"),
+        (9.0, 7.0, "corner", "goal", None),
+    ],
+)
+def test_attribute_kinds(
+    tmp_path: Path,
+    end_s: float,
+    turn_at: float | None,
+    last_law: str,
+    outcome: str,
+    kind: str | None,
+) -> None:
+    frames(tmp_path, end_s, turn_at, 1.0, last_law)
+    assert attribute(tmp_path, summary(outcome)).kind == kind
+
+
+def test_judge_turns_skips_the_start_and_turns_far_from_a_corner(tmp_path: Path) -> None:
+    import csv
+
+    frames(tmp_path, end_s=9.0, turn_at=1.0, turn_u=-1.0)  # turns from x = 1 m on
+    rows = list(csv.DictReader((tmp_path / "frames.csv").open()))
+    assert judge_turns(rows, L_LEFT) == []  # at 1.4 m: the start, and 6.6 m from the corner
+    assert judge_turns(rows, {"walls": []}) == []  # no centre line: nothing judged
+    assert collision_kind([], []) == "collision"
+
+
+def test_write_results_tables_the_failures_by_world(tmp_path: Path) -> None:
+    runs = []
+    cases = [("L", 1.0, "goal"), ("L", -1.0, "collision"), ("U", -1.0, "collision")]
+    for i, (world, u, outcome) in enumerate(cases):
+        name = f"v/{world}/seed{i}"
+        frames(tmp_path / "runs" / name, 9.0, 7.0, u, "blind")
+        (tmp_path / "runs" / name / "summary.json").write_text(json.dumps(summary(outcome)))
+        runs.append({"name": name, "variant": "v", "world": world, "seed": i, "params": {}})
+    (tmp_path / "sweep.json").write_text(json.dumps({"sweep": "s.yaml", "runs": runs}))
+    rows = write_results(tmp_path)
+    assert [r["failure"] for r in rows] == ["", *["collision after a wrong-way turn"] * 2]
+    md = (tmp_path / "results.md").read_text()
+    assert "| failure | L | U | all |" in md
+    assert "| collision after a wrong-way turn | 1 | 1 | 2 |" in md
+    assert "Committed turns near a corner: 3; against the corner's way: 2 (66.7 %)." in md
