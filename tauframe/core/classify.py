@@ -220,6 +220,9 @@ def open_side(
     the inner pair). The outer ROIs see the closed side's wall and, on the open side,
     through the opening: 1.4 x apart at the turn threshold in a 3.85 m L.
     """
+    sharp = sharp_corner(readings, cfg)
+    if sharp is not None:
+        return sharp
     pairs = list(zip(cfg.left or [], cfg.right or [], strict=False))
     for ln, rn in reversed(pairs):  # the outermost pair that both read
         lv, rv = usable(readings, ln), usable(readings, rn)
@@ -255,6 +258,37 @@ def open_side(
     return 1.0 if prefer == "left" else -1.0
 
 
+def sharp_corner(readings: Readings, cfg: Classify) -> float | None:
+    """+1 (left) or -1 (right) when the readings show a corner sharper than 90 degrees,
+    turning towards the side that reads nearer; None otherwise.
+
+    Why: past 90 degrees the corner's outer wall comes back towards the robot on the
+    open side, so that side reads *nearer*, and the rules that turn towards the larger
+    taus turn the wrong way. Measured on issue 12's 135 degree corners, "towards the
+    larger taus" was wrong in 41 of 44 decisions (right in 396 of 463 at 90 degrees).
+    The signature (all from one window, every ROI needed): the wall ahead slopes
+    steadily from one side to the other (inner ROIs ``SHARP_SLOPE`` x apart, the centre
+    between them), and both outer ROIs see near surfaces — no opening in view at
+    either side (the far side's outer at most ``SHARP_OUTER`` x the near side's: at a
+    90 degree corner the open side's outer ROI looks through the opening, 2.4-4 x) —
+    with the far inner ROI at most ``SHARP_AHEAD`` x the centre (a 45 degree corner's
+    inner ROI looks down the new leg: 1.6 x)."""
+    left, right = cfg.left or [], cfg.right or []
+    if len(left) < 2 or len(right) < 2:
+        return None  # one ROI a side: no inner/outer shape to read
+    v = [usable(readings, n) for n in (left[-1], left[0], cfg.centre, right[0], right[-1])]
+    if any(x is None for x in v):
+        return None
+    left_o, left_i, c, right_i, right_o = (float(x) for x in v)  # type: ignore[arg-type]
+    left_near = left_i < right_i
+    near_far = ((left_o, left_i), (right_o, right_i))
+    (no, ni), (fo, fi) = near_far if left_near else near_far[::-1]
+    shape = no < ni and fo < fi and ni < c < fi * 1.05
+    if not shape or fi < SHARP_SLOPE * ni or fo > SHARP_OUTER * no or fi > SHARP_AHEAD * c:
+        return None
+    return 1.0 if left_near else -1.0
+
+
 def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
     """sum(left - right) and sum(left + right) over the mirrored pairs that both have a
     tau: the first positive, more room on the left."""
@@ -266,6 +300,12 @@ def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
     return score, total
 
 
+#: sharp_corner: the far inner ROI at least this many times the near one (a sloping wall)
+SHARP_SLOPE = 1.3
+#: sharp_corner: the far outer ROI at most this many times the near one (no opening seen)
+SHARP_OUTER = 2.0
+#: sharp_corner: the far inner ROI at most this many times the centre
+SHARP_AHEAD = 1.5
 #: open_side: the seen side reads at least this many times the centre's tau
 SEEN_FARTHER = 1.5
 #: open_side: the outermost pair decides when it differs by this fraction of its sum

@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.classify import History, inner, open_side, pair_sums, usable
+from tauframe.core.classify import History, inner, open_side, pair_sums, sharp_corner, usable
 from tauframe.core.types import Command, Motion, Readings
 
 
@@ -143,6 +143,10 @@ def choose_direction(
             return 1.0 if score > 0 else -1.0
         return 1.0 if c.prefer == "left" else -1.0
     if recent:  # one wall ended (the latest): an L's open side
+        if len(recent) == 2:  # both, not together: a sharp corner's shape decides first
+            sharp = sharp_corner(readings, config.classify)
+            if sharp is not None:
+                return sharp
         return 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
     return open_side(readings, config.classify, hist, c.prefer)
 

@@ -11,7 +11,7 @@ from core.test_manoeuvre import BLIND, FPS, SIDES, Body, rd, supervisor
 
 from tauframe.config.settings import Classify, SupervisorConfig
 from tauframe.core.blind import BlindFallback
-from tauframe.core.classify import open_side, pair_sums
+from tauframe.core.classify import open_side, pair_sums, sharp_corner
 from tauframe.core.manoeuvre import YawResponse, bend
 from tauframe.core.types import Command, Motion
 
@@ -39,6 +39,31 @@ def test_open_side_without_a_mirrored_pair_turns_away_from_the_nearer_side() -> 
     # within 1.5 x of each other: not evidence enough; prefer decides
     assert open_side(rd(None, 3.0, 3.6, None, 4.0), CFG, None, prefer="left") == 1.0
     assert open_side(rd(None, 3.0, 3.6, None, 4.0), CFG, None, prefer="right") == -1.0
+
+
+def test_sharp_corner_turns_towards_the_nearer_side() -> None:
+    # a 135 degree L to the left (issue 12, seed 4000): the outer wall comes back on the
+    # left, so the left reads nearer; both outer ROIs see near walls
+    sharp_l = rd(1.71, 2.45, 3.32, 3.59, 1.75)
+    assert sharp_corner(sharp_l, CFG) == 1.0 and open_side(sharp_l, CFG, None) == 1.0
+    assert pair_sums(sharp_l, CFG)[0] < 0  # "towards the larger taus": right, the wrong way
+    sharp_r = rd(1.75, 3.59, 3.32, 2.45, 1.71)
+    assert sharp_corner(sharp_r, CFG) == -1.0 and open_side(sharp_r, CFG, None) == -1.0
+
+
+@pytest.mark.parametrize(
+    "taus",
+    [
+        (3.83, 4.12, 3.95, 2.7, 1.62),  # 90 degrees: the open side's outer ROI sees far
+        (3.97, 6.24, 3.98, 3.83, 2.97),  # 45 degrees: the open side's inner sees the new leg
+        (3.7, 3.8, 3.8, 3.9, 3.9),  # a frontal wall, barely yawed: no slope
+        (1.7, 2.4, None, 3.6, 1.8),  # no centre reading: no shape to read
+    ],
+)
+def test_sharp_corner_leaves_other_corners_to_the_other_rules(
+    taus: tuple[float | None, ...],
+) -> None:
+    assert sharp_corner(rd(*taus), CFG) is None
 
 
 def blind_fallback(limit: float | None) -> BlindFallback:
@@ -151,3 +176,19 @@ def test_supervisor_slows_a_committed_turn_on_a_body_that_slips() -> None:
     assert skid and unicycle
     assert skid[-1] == pytest.approx(0.075, abs=0.01)
     assert min(unicycle) == pytest.approx(0.3)
+
+
+def test_choose_direction_sharp_corner_overrides_two_openings_apart() -> None:
+    """Two sides "opened" 3 s apart (not a T): the latest one chose the way, the wrong
+    one at a 135 degree corner (seed 6101); the corner's shape decides first."""
+    from tauframe.core.manoeuvre import choose_direction
+
+    cfg = SupervisorConfig.model_validate({"classify": {**SIDES}})
+    opened = {"left": 3.7, "right": 6.9}
+    sharp_l = rd(1.94, 2.35, 3.52, 4.74, 2.27)
+    assert choose_direction(9.5, opened, None, sharp_l, None, cfg) == 1.0
+    # without the shape (an ordinary view) the latest opening still decides
+    plain = rd(3.1, 4.7, None, 4.8, 3.0)
+    assert choose_direction(9.5, opened, None, plain, None, cfg) == -1.0
+    # one opening alone is not overridden: it is right at 94 % (replayed decisions)
+    assert choose_direction(9.5, {"right": 6.9}, None, sharp_l, None, cfg) == -1.0

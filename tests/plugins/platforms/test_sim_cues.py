@@ -74,3 +74,30 @@ def test_sim_wall_ahead_cues_fire_at_the_corner_only(registry: Registry, tmp_pat
         if 11.925 - 3.8 <= b[2] <= 11.925 - 1.5
     ]
     assert sum(falling) >= len(falling) - 1
+
+
+@pytest.mark.parametrize(
+    ("sets", "way"),
+    [
+        (["platform.world.turn_deg=135"], 1.0),
+        (["platform.world.turn_deg=135", "platform.world.turn=right"], -1.0),
+        ([], 1.0),  # a 90 degree L: the rule must leave it to the others
+    ],
+    ids=["135-left", "135-right", "90-left"],
+)
+def test_sim_open_side_at_sharp_corners_turns_towards_the_nearer_side(
+    registry: Registry, tmp_path: Path, sets: list[str], way: float
+) -> None:
+    """Past 90 degrees the corner's outer wall comes back towards the robot on the open
+    side: that side reads nearer, and "towards the larger taus" turned the wrong way
+    (41 of 44 decisions at 135 degrees, issue 12). At the first window the supervisor
+    would class "turn", the direction is the corner's."""
+    from tauframe.core.classify import classify, open_side, sharp_corner
+
+    cfg, views = windows(registry, tmp_path, ["platform.world.kind=L", *sets], 11.0)
+    first = next(r for _, r, _ in views if classify(r, cfg) == "turn")
+    assert open_side(first, cfg, None) == way
+    if "platform.world.turn_deg=135" in sets:
+        assert sharp_corner(first, cfg) == way
+    else:
+        assert sharp_corner(first, cfg) is None
