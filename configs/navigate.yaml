@@ -34,8 +34,10 @@
 # ahead (commit.exit_free_m); openings are remembered 10 s; turns at >= 1 rad/s.
 # Wrong-way corners (docs/control.md): the direction is the outermost mirrored pair's
 # when it differs by 5 % (the inner ROIs see the wall ahead, biased by the yaw), the
-# side with the far nearest reading when no pair is complete; a blind rotation turns
-# back at 2.5 rad from the heading the robot came along (blind.max_turn_rad); a
+# side with the far nearest reading when no pair is complete, the nearer side at a
+# corner sharper than 90 degrees (its outer wall comes back on the open side); a blind
+# rotation turns back at 2.7 rad from the course the robot came along (the heading
+# averaged while driving straight on: blind.max_turn_rad); a
 # manoeuvre ends on the measured heading and room ahead, not the class
 # (commit.exit_on: room: the off-centre start's imbalance held "turn" for 2 rad).
 # Results, and what still fails: docs/robustness.md.
@@ -74,7 +76,7 @@ supervisor:
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
            speed: 0.3, memory_s: 10.0, exit_on: room,
            free_margin: 0.09}
-  blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.5}
+  blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.7}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
   unseen_speed: 0.5  # no faster while a side has no reading, or before the first decision
   rules:

@@ -16,6 +16,9 @@ from tauframe.core.classify import open_side
 from tauframe.core.manoeuvre import Recovery
 from tauframe.core.types import Command, Readings
 
+#: the time constant of the course (the heading averaged while driving straight on)
+COURSE_S = 2.0
+
 
 class BlindFallback:
     """``blind.action``: ``stop``; ``slow`` creeps only as far as the last readings
@@ -31,8 +34,25 @@ class BlindFallback:
         #: the heading the robot came along: at the start of the last manoeuvre, else
         #: the first one measured
         self.came_along: float | None = None
+        #: the course: the heading averaged over ``COURSE_S`` while no manoeuvre or
+        #: blind rotation was in force (the corridor's direction, without the
+        #: corridor law's swing of +-0.2 rad about it)
+        self.course: float | None = None
         self._probe_since: float | None = None
         self._reversals = 0  # rotations reversed at max_turn_rad since features were seen
+
+    def track(self, heading: float | None, dt: float) -> None:
+        """Average ``heading`` into the course (an exponential mean over COURSE_S).
+        Why: ``max_turn_rad`` is measured from the way the robot came; taken as the
+        heading at the manoeuvre's start, a robot yawed 0.2 rad away from the corner
+        reversed its blind rotation 0.1 rad short of a 135 degree corner's new leg
+        (seed 6102)."""
+        if heading is None or dt <= 0.0:
+            return
+        if self.course is None:
+            self.course = heading
+        else:
+            self.course += (1.0 - math.exp(-dt / COURSE_S)) * (heading - self.course)
 
     def seen(self) -> None:
         """Readings that were not blind: the recovery, if any, is over."""

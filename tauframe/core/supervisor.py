@@ -174,8 +174,7 @@ class Supervisor:
             if env == "turn":
                 d = choose_direction(t, self._opened, self._ended, readings, hist, self.config)
                 self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
-                if h is not None:
-                    self.blind.came_along = h
+                self.blind.came_along = self.blind.course if self.blind.course is not None else h
             return env
         turned = m.turned(h)
         if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
@@ -237,6 +236,8 @@ class Supervisor:
             self.yaw.update(self._u, t - t_prev, h - before)
         if self.blind.came_along is None:
             self.blind.came_along = self.heading.value
+        if t_prev is not None and self.manoeuvre is None and not self._blind:
+            self.blind.track(h, t - t_prev)
         if self._t_prev is not None and t > self._t_prev:
             self._travel += max(self._v, 0.0) * (t - self._t_prev)  # commanded, since seen
         self._t_prev = t

@@ -122,9 +122,23 @@ def test_supervisor_came_along_is_the_heading_at_the_last_manoeuvre() -> None:
             d = sup.step(t, readings, Motion(yaw_rate=body.rate))
             body.step(d.command.u, 1.0 / FPS)
             t += 1.0 / FPS
-    assert sup.manoeuvre is not None
-    assert sup.blind.came_along == pytest.approx(sup.manoeuvre.h0)
-    assert sup.manoeuvre.h0 is not None and abs(sup.manoeuvre.h0) < 0.2  # before the turn
+    assert sup.manoeuvre is not None and sup.blind.course is not None
+    assert sup.blind.came_along == pytest.approx(sup.blind.course)
+    assert abs(sup.blind.came_along) < 0.2  # before the turn
+
+
+def test_blind_course_is_the_heading_without_the_corridor_laws_swing() -> None:
+    """The corridor law swings the heading about the corridor's direction; the blind
+    rotation's bound is measured from their mean, not from wherever the swing was when
+    the manoeuvre began (0.2 rad off: the bound fell 0.1 rad short of a 135 degree
+    corner's new leg, seed 6102)."""
+    fb = blind_fallback(2.5)
+    for k in range(150):  # 10 s at 15 Hz, +-0.2 rad about 0.05 with a 1.3 s period
+        fb.track(0.05 + 0.2 * math.sin(2 * math.pi * k / 20), 1.0 / FPS)
+    fb.track(-0.2, 1.0 / FPS)  # where the swing is when the corner is classified
+    assert fb.course == pytest.approx(0.05, abs=0.06)
+    fb.track(None, 1.0 / FPS)  # nothing measured: unchanged
+    assert fb.course == pytest.approx(0.05, abs=0.06)
 
 
 def test_yaw_response_measures_the_fraction_of_the_commanded_turn() -> None:
