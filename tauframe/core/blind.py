@@ -40,6 +40,7 @@ class BlindFallback:
         self.course: float | None = None
         self._probe_since: float | None = None
         self._reversals = 0  # rotations reversed at max_turn_rad since features were seen
+        self._bound_probed = False  # a view at max_turn_rad was measured since then
 
     def track(self, heading: float | None, dt: float) -> None:
         """Average ``heading`` into the course (an exponential mean over COURSE_S).
@@ -57,6 +58,7 @@ class BlindFallback:
     def seen(self) -> None:
         """Readings that were not blind: the recovery, if any, is over."""
         self.recovery, self._probe_since, self._reversals = None, None, 0
+        self._bound_probed = False
 
     def command(
         self,
@@ -90,10 +92,16 @@ class BlindFallback:
         r = self.recovery
         turned = r.rotated(t, heading, b.rotate_u)
         features = sum(max(x.count, 0) for x in readings.values())
-        if turned >= b.rotate_rad and features >= max(self.config.classify.min_features, 10):
+        # at the bound, a view with features is measured before the rotation turns back
+        # (once): a 135 degree corner's new leg came into view at the bound, 0.7 rad into
+        # the rotation, and the sweep back found only the wall beside it (seed 6102)
+        at_bound = not self._bound_probed and self.beyond(heading, r.direction)
+        probing = self._probe_since is not None
+        wide = turned >= b.rotate_rad or at_bound or probing
+        if wide and features >= max(self.config.classify.min_features, 10):
             # a new view: creep to measure it, no farther than clearance_m unseen
             if self._probe_since is None:
-                self._probe_since = t
+                self._probe_since, self._bound_probed = t, self._bound_probed or at_bound
             if (t - self._probe_since) * b.speed < b.clearance_m:
                 return Command(b.speed, 0.0, "blind", phase)
             self.recovery, self._probe_since = Recovery(t, heading, r.direction), None

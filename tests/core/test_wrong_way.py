@@ -109,6 +109,36 @@ def test_blind_rotation_reverses_at_max_turn_from_the_way_it_came(limit: float |
         assert headings[-1] > 0.0  # swept back through the way it came, to the left
 
 
+def test_blind_rotation_measures_a_view_at_the_bound_before_turning_back() -> None:
+    """A 135 degree corner turned the right way went blind 1.9 rad into it; its new leg
+    came into view (features, no tau yet: turning in place) at the bound, 0.7 rad into
+    the rotation, short of ``rotate_rad``: the rotation turned back to the wall beside
+    it. At the bound a view with features is measured first, once."""
+    from tauframe.core.types import RoiReading
+
+    fb = blind_fallback(2.5)
+    view = {n: RoiReading(n, None, 40) for n in ("fl", "l", "c", "r", "fr")}
+
+    def at(t: float, heading: float, readings: object) -> Command:
+        return fb.command(
+            t, "act", readings, heading=heading, last_seen=None, turning=None,  # type: ignore[arg-type]
+            turned_to=1.0, room_m=0.0,
+        )  # fmt: skip
+
+    assert at(0.0, 1.9, BLIND).u > 0.0  # rotating on to the left
+    assert at(0.5, 2.3, BLIND).u > 0.0  # 0.4 rad into it: on
+    probe = at(1.0, 2.51, view)  # at the bound with a view: creep to measure it
+    assert probe.v > 0.0 and probe.u == 0.0
+    # the probe goes on at the bound; measured to clearance_m and still blind, it turns
+    # back, and does not probe at the bound again
+    b = fb.config.blind
+    frames = round((b.clearance_m / b.speed + 1.0) * FPS)
+    after = [at(1.0 + k / FPS, 2.51, view) for k in range(1, frames)]
+    assert after[-1].v == 0.0 and after[-1].u < 0.0
+    crept = sum(c.v for c in after) / FPS
+    assert crept == pytest.approx(b.clearance_m, abs=b.speed / FPS * 2)  # no farther
+
+
 def test_supervisor_came_along_is_the_heading_at_the_last_manoeuvre() -> None:
     sup = supervisor(sense_act={"enabled": False}, blind={"action": "recover", "max_turn_rad": 2.5})
     body = Body(0.0)
