@@ -31,6 +31,7 @@ COMMANDS: tuple[str, ...] = (
     "simbridge",
     "sweep",
     "report",
+    "resupervise",
     "doctor",
 )
 

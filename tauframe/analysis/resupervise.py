@@ -1,0 +1,233 @@
+"""``tauframe resupervise RUN``: the supervisor of a recorded run, re-run on the ROI
+readings it logged, with a changed config; where its decisions part from the log.
+
+Why: a control change (a classification threshold, a direction rule, a gate) is
+usually judged by re-simulating whole sweeps, minutes per run on two cores. Until the
+first frame where the new supervisor decides differently, the robot would have seen
+exactly what the log holds, so everything up to that frame, and that decision itself,
+is exact without rendering a frame. A sweep's runs replayed this way say at once how
+many decisions a change touches and, with a world's centre line, whether a changed
+committed turn now goes the corner's way (issue 12's direction rules were chosen so).
+
+The measured motion the platform gave the supervisor is not in frames.csv; the yaw
+rate is taken from the logged heading (``yaw``) over each frame interval, which for the
+pybullet unicycle reproduces the logged decisions frame for frame (the skid-steer's
+rate varies within an interval: there the unchanged replay parts from the log earlier;
+:func:`fidelity` says where).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from tauframe.analysis.failures import judge_turns
+from tauframe.errors import DataError, UserError
+
+#: a logged u and a replayed one closer than this are the same command
+U_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class Decision:
+    t: float
+    law: str
+    env: str
+    u: float
+    v: float
+    phase: str = ""
+
+
+@dataclass(frozen=True)
+class Replay:
+    """What :func:`resupervise` found: the replayed decisions, the frame (time) where
+    the unchanged supervisor first parts from the log (None: never), the changed
+    supervisor's first difference from the unchanged one, and the committed turns of
+    each up to there as (t, way, went the corner's way or None)."""
+
+    frames: int
+    faithful_until: float | None
+    first_change: tuple[Decision, Decision] | None
+    turns_before: list[tuple[float, float, bool | None]]
+    turns_after: list[tuple[float, float, bool | None]]
+
+
+def read_run(run_dir: Path) -> tuple[dict[str, Any], list[dict[str, str]], dict[str, Any]]:
+    """(config, frames.csv rows, summary) of a run directory, with one-line errors."""
+    needed = ("config.yaml", "frames.csv")
+    missing = [n for n in needed if not (run_dir / n).is_file()]
+    if missing:
+        raise UserError(f"{run_dir}: not a run directory (no {', '.join(missing)})")
+    config = yaml.safe_load((run_dir / "config.yaml").read_text())
+    with (run_dir / "frames.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows or "law" not in rows[0] or "t" not in rows[0]:
+        raise DataError(f"{run_dir / 'frames.csv'}: no frames with t and law columns")
+    summary: dict[str, Any] = {}
+    if (run_dir / "summary.json").is_file():
+        summary = json.loads((run_dir / "summary.json").read_text())
+    return config, rows, summary
+
+
+def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> list[Decision]:
+    """The decisions of a fresh supervisor built from ``config`` on the logged readings."""
+    from tauframe.config.model import validate
+    from tauframe.core.pipeline import Pipeline
+    from tauframe.core.types import Motion, RoiReading
+    from tauframe.extend import manager
+
+    registry = manager.load_registry()
+    sup = Pipeline(validate(config, registry, source), registry, source).supervisor
+    names = [c[4:] for c in rows[0] if c.startswith("tau_") and not c.startswith("tau_true_")]
+    out: list[Decision] = []
+    prev: tuple[float, float] | None = None
+    for row in rows:
+        t = float(row["t"])
+        yaw = _num(row.get("yaw"))
+        motion = None
+        if yaw is not None:
+            rate = 0.0
+            if prev is not None and t > prev[0]:
+                rate = math.remainder(yaw - prev[1], 2.0 * math.pi) / (t - prev[0])
+            motion, prev = Motion(yaw_rate=rate), (t, yaw)
+        readings = {
+            n: RoiReading(n, _num(row.get(f"tau_{n}")), int(_num(row.get(f"n_{n}")) or 0))
+            for n in names
+        }
+        d = sup.step(t, readings, motion)
+        c = d.command
+        out.append(Decision(t, c.law, d.env, c.u, c.v, c.phase))
+    return out
+
+
+def logged(rows: list[dict[str, str]]) -> list[Decision]:
+    return [
+        Decision(
+            float(r["t"]),
+            r["law"],
+            r.get("env", ""),
+            _num(r.get("u")) or 0.0,
+            _num(r.get("v")) or 0.0,
+            r.get("phase", ""),
+        )
+        for r in rows
+    ]
+
+
+def first_difference(a: Sequence[Decision], b: Sequence[Decision]) -> int | None:
+    """The index of the first frame where two decision lists differ (law, class, u)."""
+    for k, (x, y) in enumerate(zip(a, b, strict=False)):
+        if x.law != y.law or x.env != y.env or abs(x.u - y.u) > U_TOLERANCE:
+            return k
+    return None
+
+
+def fidelity(rows: list[dict[str, str]], decisions: Sequence[Decision]) -> float | None:
+    """When the replay of the unchanged config first parts from the log (None: never)."""
+    k = first_difference(logged(rows), decisions)
+    return None if k is None else decisions[k].t
+
+
+def turns(
+    decisions: Sequence[Decision], rows: list[dict[str, str]], platform: dict[str, Any], end: int
+) -> list[tuple[float, float, bool | None]]:
+    """Committed turns in decisions[:end] (as :func:`tauframe.analysis.failures.judge_turns`
+    finds them), each with its way and whether that is the corner's (None: no corner
+    near, or no centre line)."""
+    as_rows = [
+        {"t": str(d.t), "phase": d.phase, "env": d.env, "u": str(d.u), "x": r.get("x", ""),
+         "y": r.get("y", "")}
+        for d, r in zip(decisions[:end], rows, strict=False)
+    ]  # fmt: skip
+    judged = dict(judge_turns(as_rows, platform))
+    out: list[tuple[float, float, bool | None]] = []
+    before = None
+    for d in decisions[:end]:
+        if d.phase in ("act", "continuous"):
+            if d.env == "turn" and before != "turn" and d.u != 0.0:
+                out.append((d.t, math.copysign(1.0, d.u), judged.get(d.t)))
+            before = d.env
+    return out
+
+
+def resupervise(run_dir: Path, sets: Sequence[str]) -> Replay:
+    """Replay ``run_dir``'s supervisor unchanged and with ``sets`` (``--set`` overrides)."""
+    from tauframe.config.overrides import apply_overrides
+
+    config, rows, summary = read_run(run_dir)
+    source = str(run_dir / "config.yaml")
+    base = replay(config, rows, source)
+    changed = replay(apply_overrides(config, list(sets), "--set"), rows, source)
+    faithful = fidelity(rows, base)
+    k = first_difference(base, changed)
+    end = len(base) if k is None else k + 1
+    platform = summary.get("platform") if isinstance(summary.get("platform"), dict) else {}
+    return Replay(
+        len(rows),
+        faithful,
+        None if k is None else (base[k], changed[k]),
+        turns(base, rows, platform or {}, end),
+        turns(changed, rows, platform or {}, end),
+    )
+
+
+def resupervise_command(runs: Sequence[Path], sets: Sequence[str]) -> int:
+    """Print, per run, where the changed supervisor first decides differently and how
+    the committed turns up to there compare; a total over the runs at the end."""
+    if not sets:
+        raise UserError("resupervise: give at least one --set KEY=VALUE to change")
+    changed = better = worse = 0
+    for run in runs:
+        r = resupervise(run, sets)
+        line = f"{run}: {r.frames} frames"
+        if r.faithful_until is not None:
+            line += f"; the unchanged replay parts from the log at t={r.faithful_until:.2f} s"
+        if r.first_change is None:
+            print(line + "; no decision changes")
+            continue
+        a, b = r.first_change
+        changed += 1
+        line += (
+            f"; first change at t={a.t:.2f} s: {a.law}/{a.env} u={a.u:+.2f}"
+            f" -> {b.law}/{b.env} u={b.u:+.2f}"
+        )
+        if r.faithful_until is not None and a.t > r.faithful_until:
+            line += " (after the replay parted from the log: not exact)"
+        last_a = r.turns_before[-1] if r.turns_before else None
+        last_b = r.turns_after[-1] if r.turns_after else None
+        if (
+            last_a
+            and last_b
+            and last_a[0] == last_b[0] == a.t
+            and None not in (last_a[2], last_b[2])
+        ):
+            verdict = {
+                (False, True): "wrong way -> corner's way",
+                (True, False): "corner's way -> wrong way",
+            }
+            key = (bool(last_a[2]), bool(last_b[2]))
+            if key in verdict:
+                better += key == (False, True)
+                worse += key == (True, False)
+                line += f"; committed turn: {verdict[key]}"
+        print(line)
+    print(
+        f"{len(runs)} runs: {changed} with a changed decision; committed turns at a corner"
+        f" now the corner's way {better}, now the wrong way {worse}"
+    )
+    return 0
+
+
+def _num(value: Any) -> float | None:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        return None
+    return out if math.isfinite(out) else None

@@ -1,0 +1,30 @@
+"""``tauframe resupervise RUN... --set KEY=VALUE``: parsing only; the model is
+:mod:`tauframe.analysis.resupervise`."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from tauframe.cli.options import add_set_option
+
+
+def add_parser(sub: Any) -> None:
+    sp = sub.add_parser(
+        "resupervise",
+        help="re-run a recorded run's supervisor with a changed config, without rendering",
+        description="Replay each RUN's supervisor on the ROI readings its frames.csv logged,"
+        " unchanged and with the --set changes, and report the first decision that changes"
+        " (exact: until then the robot saw what was logged) and, in worlds with a centre"
+        " line, whether a changed committed turn now goes the corner's way.",
+    )
+    sp.add_argument("runs", nargs="+", type=Path, metavar="RUN", help="run directories")
+    add_set_option(sp, "supervisor.classify.turn_tau_s=3.5")
+    sp.set_defaults(handler=handle)
+
+
+def handle(args: argparse.Namespace) -> int:
+    from tauframe.analysis.resupervise import resupervise_command
+
+    return resupervise_command(list(args.runs), list(args.sets))

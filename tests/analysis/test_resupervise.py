@@ -1,0 +1,62 @@
+"""``tauframe resupervise``: a recorded run's supervisor replayed on its logged
+readings reproduces the logged decisions, and a changed config's first different
+decision is found and judged against the world's corner."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tauframe.analysis.resupervise import resupervise
+from tauframe.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+SWAPPED = ["supervisor.classify.left=[r, fr]", "supervisor.classify.right=[l, fl]"]
+
+
+@pytest.fixture(scope="module")
+def l_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """configs/navigate.yaml in a left L, 14 s: a straight part and the corner's turn."""
+    out = tmp_path_factory.mktemp("resup") / "run"
+    sets = ["platform.world.kind=L", "platform.max_time_s=14", "platform.seed=3"]
+    argv = ["run", str(ROOT / "configs" / "navigate.yaml"), "--out", str(out), "--quiet"]
+    argv += [a for s in sets for a in ("--set", s)] + ["--no-plots"]
+    assert main(argv) == 0
+    return out
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_resupervise_unchanged_reproduces_the_log_and_finds_a_changed_turn(l_run: Path) -> None:
+    same = resupervise(l_run, ["supervisor.classify.turn_tau_s=4.0"])  # navigate.yaml's value
+    assert same.faithful_until is None  # the unicycle's decisions, frame for frame
+    assert same.first_change is None
+    assert same.turns_before and all(ok for _, _, ok in same.turns_before)
+
+    # the classifier's sides swapped: its direction choices mirror, the first
+    # committed turn goes the other way
+    flipped = resupervise(l_run, SWAPPED)
+    assert flipped.first_change is not None
+    before, after = flipped.first_change
+    assert before.t == after.t and before.u * after.u < 0
+    assert flipped.turns_before[-1][2] is True and flipped.turns_after[-1][2] is False
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_resupervise_command_reports_and_rejects(
+    l_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["resupervise", str(l_run), "--set", SWAPPED[0], "--set", SWAPPED[1]]) == 0
+    out = capsys.readouterr().out
+    assert "committed turn: corner's way -> wrong way" in out
+    assert "1 runs: 1 with a changed decision" in out
+    assert main(["resupervise", str(l_run)]) == 2  # nothing to change
+    assert "give at least one --set" in capsys.readouterr().err
+    assert main(["resupervise", str(tmp_path), "--set", "seed=1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("not a run directory (no config.yaml, frames.csv)") and "\n" not in err
+    summary = json.loads((l_run / "summary.json").read_text())
+    assert summary["platform"]["centreline"]  # what the corner judgement reads
