@@ -67,12 +67,12 @@ def collision_kind(rows: list[dict[str, str]], judged: list[tuple[float, bool]])
     """The kind of a collision at the end of ``rows`` (see the module's docstring)."""
     if not rows:
         return "collision"
-    t_end = _num(rows[-1].get("t")) or 0.0
+    t_end = number(rows[-1].get("t")) or 0.0
     if t_end < START_S:
         return f"collision in the first {START_S:g} s"
     if judged and not judged[-1][1]:
         return "collision after a wrong-way turn"
-    recent = [r for r in rows if (_num(r.get("t")) or 0.0) >= t_end - BLIND_S]
+    recent = [r for r in rows if (number(r.get("t")) or 0.0) >= t_end - BLIND_S]
     if any(r.get("law") == "blind" for r in recent):
         return f"collision within {BLIND_S:g} s of the blind fallback"
     acting = [r for r in rows if r.get("phase") in ("act", "continuous")]
@@ -90,15 +90,15 @@ def judge_turns(rows: list[dict[str, str]], platform: dict[str, Any]) -> list[tu
     if not isinstance(line, list) or len(line) < 3 or not rows:
         return []
     pts = [(float(p[0]), float(p[1])) for p in line]
-    width = _num(platform.get("width_m")) or DEFAULT_WIDTH_M
+    width = number(platform.get("width_m")) or DEFAULT_WIDTH_M
     out: list[tuple[float, bool]] = []
     before = None
     for row in rows:
         if row.get("phase") not in ("act", "continuous"):
             continue
         env = row.get("env")
-        t, u = _num(row.get("t")), _num(row.get("u"))
-        x, y = _num(row.get("x")), _num(row.get("y"))
+        t, u = number(row.get("t")), number(row.get("u"))
+        x, y = number(row.get("x")), number(row.get("y"))
         starts = env == "turn" and before != "turn"
         before = env
         if not starts or None in (t, u, x, y) or u == 0.0 or t < START_S:  # type: ignore[operator]
@@ -148,7 +148,8 @@ def _frames(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(fh))
 
 
-def _num(value: Any) -> float | None:
+def number(value: Any) -> float | None:
+    """A CSV/JSON field as a finite float, else None (empty, text, inf, nan)."""
     try:
         out = float(value)
     except (TypeError, ValueError):

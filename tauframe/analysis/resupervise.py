@@ -28,7 +28,7 @@ from typing import Any
 
 import yaml
 
-from tauframe.analysis.failures import judge_turns
+from tauframe.analysis.failures import judge_turns, number
 from tauframe.errors import DataError, UserError
 
 #: a logged u and a replayed one closer than this are the same command
@@ -90,7 +90,7 @@ def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> l
     prev: tuple[float, float] | None = None
     for row in rows:
         t = float(row["t"])
-        yaw = _num(row.get("yaw"))
+        yaw = number(row.get("yaw"))
         motion = None
         if yaw is not None:
             rate = 0.0
@@ -98,7 +98,7 @@ def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> l
                 rate = math.remainder(yaw - prev[1], 2.0 * math.pi) / (t - prev[0])
             motion, prev = Motion(yaw_rate=rate), (t, yaw)
         readings = {
-            n: RoiReading(n, _num(row.get(f"tau_{n}")), int(_num(row.get(f"n_{n}")) or 0))
+            n: RoiReading(n, number(row.get(f"tau_{n}")), int(number(row.get(f"n_{n}")) or 0))
             for n in names
         }
         d = sup.step(t, readings, motion)
@@ -113,8 +113,8 @@ def logged(rows: list[dict[str, str]]) -> list[Decision]:
             float(r["t"]),
             r["law"],
             r.get("env", ""),
-            _num(r.get("u")) or 0.0,
-            _num(r.get("v")) or 0.0,
+            number(r.get("u")) or 0.0,
+            number(r.get("v")) or 0.0,
             r.get("phase", ""),
         )
         for r in rows
@@ -223,11 +223,3 @@ def resupervise_command(runs: Sequence[Path], sets: Sequence[str]) -> int:
         f" now the corner's way {better}, now the wrong way {worse}"
     )
     return 0
-
-
-def _num(value: Any) -> float | None:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        return None
-    return out if math.isfinite(out) else None
