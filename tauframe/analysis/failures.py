@@ -84,14 +84,22 @@ def collision_kind(rows: list[dict[str, str]], judged: list[tuple[float, bool]])
 
 def judge_turns(rows: list[dict[str, str]], platform: dict[str, Any]) -> list[tuple[float, bool]]:
     """(time, went the corner's way) of each committed turn that starts near one of the
-    centre line's corners, after the start. A committed turn is an act (or continuous)
-    row classed "turn" after one that was not; its way is the sign of u (+ left)."""
+    centre line's corners, after the start (:func:`committed_turns`)."""
+    return [
+        (t, ok) for t, _, ok in committed_turns(rows, platform) if ok is not None and t >= START_S
+    ]
+
+
+def committed_turns(
+    rows: list[dict[str, str]], platform: dict[str, Any]
+) -> list[tuple[float, float, bool | None]]:
+    """(time, way, went the corner's way) of each committed turn: an act (or
+    continuous) row classed "turn" after one that was not, its way the sign of u
+    (+ left); None where no corner of the centre line is near, or there is none."""
     line = platform.get("centreline")
-    if not isinstance(line, list) or len(line) < 3 or not rows:
-        return []
-    pts = [(float(p[0]), float(p[1])) for p in line]
-    width = number(platform.get("width_m")) or DEFAULT_WIDTH_M
-    out: list[tuple[float, bool]] = []
+    pts = [(float(p[0]), float(p[1])) for p in line] if isinstance(line, list) else []
+    reach = NEAR_CORNER_WIDTHS * (number(platform.get("width_m")) or DEFAULT_WIDTH_M)
+    out: list[tuple[float, float, bool | None]] = []
     before = None
     for row in rows:
         if row.get("phase") not in ("act", "continuous"):
@@ -101,11 +109,10 @@ def judge_turns(rows: list[dict[str, str]], platform: dict[str, Any]) -> list[tu
         x, y = number(row.get("x")), number(row.get("y"))
         starts = env == "turn" and before != "turn"
         before = env
-        if not starts or None in (t, u, x, y) or u == 0.0 or t < START_S:  # type: ignore[operator]
+        if not starts or t is None or not u:
             continue
-        way = corner_way(pts, x, y, NEAR_CORNER_WIDTHS * width)  # type: ignore[arg-type]
-        if way is not None:
-            out.append((t, math.copysign(1.0, u) == way))  # type: ignore[arg-type]
+        way = corner_way(pts, x, y, reach) if len(pts) >= 3 and None not in (x, y) else None  # type: ignore[arg-type]
+        out.append((t, math.copysign(1.0, u), None if way is None else way * u > 0))
     return out
 
 

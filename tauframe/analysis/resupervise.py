@@ -28,7 +28,7 @@ from typing import Any
 
 import yaml
 
-from tauframe.analysis.failures import judge_turns, number
+from tauframe.analysis.failures import committed_turns, number
 from tauframe.errors import DataError, UserError
 
 #: a logged u and a replayed one closer than this are the same command
@@ -138,23 +138,14 @@ def fidelity(rows: list[dict[str, str]], decisions: Sequence[Decision]) -> float
 def turns(
     decisions: Sequence[Decision], rows: list[dict[str, str]], platform: dict[str, Any], end: int
 ) -> list[tuple[float, float, bool | None]]:
-    """Committed turns in decisions[:end] (as :func:`tauframe.analysis.failures.judge_turns`
-    finds them), each with its way and whether that is the corner's (None: no corner
-    near, or no centre line)."""
+    """The committed turns of decisions[:end] (:func:`tauframe.analysis.failures.committed_turns`),
+    placed where the log puts the robot at each."""
     as_rows = [
         {"t": str(d.t), "phase": d.phase, "env": d.env, "u": str(d.u), "x": r.get("x", ""),
          "y": r.get("y", "")}
         for d, r in zip(decisions[:end], rows, strict=False)
     ]  # fmt: skip
-    judged = dict(judge_turns(as_rows, platform))
-    out: list[tuple[float, float, bool | None]] = []
-    before = None
-    for d in decisions[:end]:
-        if d.phase in ("act", "continuous"):
-            if d.env == "turn" and before != "turn" and d.u != 0.0:
-                out.append((d.t, math.copysign(1.0, d.u), judged.get(d.t)))
-            before = d.env
-    return out
+    return committed_turns(as_rows, platform)
 
 
 def resupervise(run_dir: Path, sets: Sequence[str]) -> Replay:

@@ -91,15 +91,8 @@ def rotated_into_current(points: FloatArray, camera: CameraModel, rvec: FloatArr
     ``rvec`` (axis-angle, the previous camera's coordinates; omega dt of
     :func:`angular_velocity`): each ray d becomes R^T d with R = exp([rvec])."""
     R = rotation_matrix(np.asarray(rvec, dtype=float))
-    x = (points[:, 0] - camera.cx) / camera.fx
-    y = (points[:, 1] - camera.cy) / camera.fy
-    d = np.stack([x, y, np.ones_like(x)], axis=1) @ R  # row-wise R^T d
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out: FloatArray = np.stack(
-            [camera.fx * d[:, 0] / d[:, 2] + camera.cx, camera.fy * d[:, 1] / d[:, 2] + camera.cy],
-            axis=1,
-        )
-    return out
+    rays = backproject(points, np.ones(len(points)), camera)
+    return project(rays @ R, camera)  # row-wise R^T d
 
 
 def rotation_vector(R: FloatArray) -> FloatArray:
