@@ -40,6 +40,9 @@
 # averaged while driving straight on: blind.max_turn_rad); a
 # manoeuvre ends on the measured heading and room ahead, not the class
 # (commit.exit_on: room: the off-centre start's imbalance held "turn" for 2 rad).
+# A classified turn is driven towards, straight at 0.5 m/s, until the inner ROIs see
+# the wall ahead within 2 m, and turned there (commit.approach_m): turned where it was
+# classified, 4 m before the wall, a 3 m corner was turned before its opening began.
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -75,7 +78,7 @@ supervisor:
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
            speed: 0.3, memory_s: 10.0, exit_on: room,
-           free_margin: 0.09}
+           free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.7}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
   unseen_speed: 0.5  # no faster while a side has no reading, or before the first decision

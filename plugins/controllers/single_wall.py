@@ -40,6 +40,15 @@ class SingleWallConfig(BaseModel):
     c_max: float | None = Field(None, gt=0.0, description="c: auto is at most this, s")
     v: float = Field(0.5, ge=0.0, description="forward speed, m/s")
     max_u: float = Field(1.0, gt=0.0, description="turn-rate saturation, rad/s")
+    fallback: str | None = Field(
+        None, description="ROI used when ``roi`` has no reading (the same side's inner ROI)"
+    )
+    fallback_ratio: float = Field(
+        2.26,
+        gt=0.0,
+        description="the fallback's tau over roi's for a wall parallel to the heading:"
+        " tan of roi's angle over the fallback's (paper5: tan 35.4 / tan 17.5 deg)",
+    )
 
     @field_validator("c")
     @classmethod
@@ -60,10 +69,25 @@ class SingleWall:
         self._engaged: float | None = None
 
     def rois(self) -> set[str]:
-        return {self.config.roi}
+        extra = {self.config.fallback} if self.config.fallback is not None else set()
+        return {self.config.roi} | extra
+
+    def tau(self, readings: Readings) -> float | None:
+        """The wall's tau on ``roi``; without a reading there, the fallback's, scaled
+        to ``roi``'s angle. Why: the law in navigate.yaml drove on with u = 0 for
+        seconds while its outer ROI saw nothing on a sparse wall and the same side's
+        inner ROI read (issue 12: into the wall it was yawed at). A far reading there
+        (the wall's far part across a yawed view, 10-140 s) turns the robot towards
+        that side, which is away from a near, unseen wall on the other."""
+        c = self.config
+        tau = usable(readings, c.roi)
+        if tau is None and c.fallback is not None:
+            inner = usable(readings, c.fallback)
+            tau = None if inner is None else inner / c.fallback_ratio
+        return tau
 
     def command(self, readings: Readings, state: ControlState) -> Command:
-        tau = usable(readings, self.config.roi)
+        tau = self.tau(readings)
         if self.config.c == "auto" and state.phase != "sense":
             # a sense-phase call is a dry run (its u is discarded): it must not set c
             engaged = state.extras.get("selected_at")

@@ -93,24 +93,27 @@ def judge_turns(rows: list[dict[str, str]], platform: dict[str, Any]) -> list[tu
 def committed_turns(
     rows: list[dict[str, str]], platform: dict[str, Any]
 ) -> list[tuple[float, float, bool | None]]:
-    """(time, way, went the corner's way) of each committed turn: an act (or
-    continuous) row classed "turn" after one that was not, its way the sign of u
-    (+ left); None where no corner of the centre line is near, or there is none."""
+    """(time, way, went the corner's way) of each committed turn: the first act (or
+    continuous) row turning (u != 0) of a run of rows classed "turn", its way the
+    sign of u (+ left); None where no corner of the centre line is near, or there is
+    none."""
     line = platform.get("centreline")
     pts = [(float(p[0]), float(p[1])) for p in line] if isinstance(line, list) else []
     reach = NEAR_CORNER_WIDTHS * (number(platform.get("width_m")) or DEFAULT_WIDTH_M)
     out: list[tuple[float, float, bool | None]] = []
-    before = None
+    counted = False  # this run of "turn" rows has given its turn
     for row in rows:
         if row.get("phase") not in ("act", "continuous"):
             continue
         env = row.get("env")
         t, u = number(row.get("t")), number(row.get("u"))
         x, y = number(row.get("x")), number(row.get("y"))
-        starts = env == "turn" and before != "turn"
-        before = env
-        if not starts or t is None or not u:
+        if env != "turn":
+            counted = False
             continue
+        if counted or t is None or not u:
+            continue  # u = 0: approaching the corner (commit.approach_m), not turning yet
+        counted = True
         way = corner_way(pts, x, y, reach) if len(pts) >= 3 and None not in (x, y) else None  # type: ignore[arg-type]
         out.append((t, math.copysign(1.0, u), None if way is None else way * u > 0))
     return out

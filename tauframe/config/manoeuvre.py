@@ -28,6 +28,12 @@ class Blind(Strict):
     clearance_m: float = Field(
         1.0, ge=0.0, description="stop creeping this far short of the nearest point last seen"
     )
+    ahead: bool = Field(
+        False,
+        description="free space needs a reading on an inner ROI (the centre or the nearest"
+        " of a side): an outer ROI sees the side, not the way ahead (true: no creep"
+        " on a view of the side wall alone)",
+    )
     rotate_u: float = Field(0.5, gt=0.0, description="recover: turn rate in place, rad/s")
     rotate_rad: float = Field(
         0.8, gt=0.0, description="recover: rotate at least this far before creeping"
@@ -121,6 +127,21 @@ class Commit(Strict):
     speed: float | None = Field(
         None, ge=0.0, description="speed cap while committed (a slow body turns at low speed)"
     )
+    approach_m: float | None = Field(
+        None,
+        gt=0.0,
+        description="once 'turn' is classified, drive on straight until the inner ROIs see"
+        " the wall ahead within this (tau x speed), then turn, choosing the direction then"
+        " (a corner read 4 m early was turned in place before its opening); null: at once",
+    )
+    exit_hysteresis: bool = Field(
+        True,
+        description="the class at a manoeuvre's end keeps the turn's exit threshold"
+        " (classify.turn_exit_tau_s, 2.5 x turn_tau_s), so a turn whose exit saw room"
+        " often began another at once; false: that class is judged afresh (turn_tau_s)",
+    )
+    approach_speed: float = Field(0.5, gt=0.0, description="speed cap while approaching, m/s")
+    approach_max_s: float = Field(8.0, gt=0.0, description="longest approach before turning")
     match_radius: float | None = Field(
         None,
         gt=0.0,

@@ -316,13 +316,18 @@ OUTER_MARGIN = 0.05
 NEARER = 1.5
 
 
-def free_distance(readings: Readings, cfg: Classify, speed: float) -> float:
+def free_distance(readings: Readings, cfg: Classify, speed: float, ahead: bool = False) -> float:
     """How far ahead the readings showed free space, in metres: tau is the time until a
     seen point crosses the plane through the robot square to its heading, so tau x
     speed is its distance along the heading; the nearest one bounds a blind creep.
-    Zero when the centre was within the turn threshold; infinite with no reading."""
+    Zero when the centre was within the turn threshold; infinite with no reading.
+    ``ahead``: zero unless an inner ROI read — an outer ROI's point 2.7 m along the
+    heading is on the side wall, and says nothing of a featureless wall ahead (a
+    135 degree corner's, crept into at 0.3 m/s on the strength of one)."""
     centre = usable(readings, cfg.centre)
     if centre is not None and centre < cfg.turn_tau_s:
+        return 0.0
+    if ahead and all(usable(readings, n) is None for n in inner(cfg)):
         return 0.0
     taus = [v for n in readings if (v := usable(readings, n)) is not None]
     return min(taus) * speed if taus else math.inf

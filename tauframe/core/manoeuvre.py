@@ -115,6 +115,74 @@ class Recovery:
         return rate * (t - self.t0)
 
 
+#: an approach is cancelled (a false turn) when the inner ROIs see this many times
+#: the room they saw when it began, ``exit_windows`` decisions in a row
+APPROACH_FARTHER = 1.5
+
+
+class Approach:
+    """``commit.approach_m``: a classified turn is driven towards before it is turned.
+
+    A turn is classified when the wall ahead is ``turn_tau_s`` away at full speed,
+    about 4 m; turned in place there, a corner 3 m wide was turned before its opening
+    began. Measured over 930 recorded runs: of the committed turns begun more than
+    0.6 corridor widths before the corner, 17 % collided within 8 s; of those begun
+    later, 3 %. So the robot drives on straight until the inner ROIs see the wall
+    ahead within ``approach_m``. The direction is still chosen when the turn is
+    classified (``direction``, set by the supervisor): chosen at the end of the
+    approach, close to the corner, where the open side's ROIs look into the opening
+    and see little, it went the wrong way more often (seed 6104, every world kind:
+    17 runs lost, 10 of them after a wrong-way turn). Blind, or with no reading on the
+    inner ROIs, the turn starts at once, as without the setting; ``exit_windows``
+    decisions in a row that see ``APPROACH_FARTHER`` times the room ahead there was
+    when it began cancel the approach (a false turn)."""
+
+    def __init__(self) -> None:
+        self.since: float | None = None
+        self.direction = 1.0  # the turn's, chosen when it was classified
+        self._room = math.inf  # metres ahead when the approach began
+        self._farther = 0  # decisions in a row that saw clearly more room than that
+
+    @property
+    def active(self) -> bool:
+        return self.since is not None
+
+    def step(
+        self,
+        t: float,
+        env: str,
+        readings: Readings,
+        config: SupervisorConfig,
+        speed: float,
+        ended: float | None = None,
+    ) -> str:
+        """One decision: "approach" (drive on), "start" (turn now) or "cancel".
+        ``env`` is the class, ``speed`` the one the readings were sensed at, ``ended``
+        when the last manoeuvre ended: within ``continue_s`` of it the turn is the same
+        corner's and starts at once (an approach driven straight on there, yawed
+        0.2 rad off the new corridor, ran 2 m towards its wall). The cancel is judged
+        in metres, not by the class: at the approach speed every tau doubles, and a
+        corner classified by its flat view read "corridor" half-way there."""
+        c = config.commit
+        if c.approach_m is None or (ended is not None and t - ended <= c.continue_s):
+            self.since = None
+            return "start"
+        room = inner_room(readings, config, speed)
+        if self.since is None:
+            self.since, self._farther = t, 0
+            self._room = room if room is not None else math.inf
+        farther = room is not None and room > APPROACH_FARTHER * self._room
+        self._farther = self._farther + 1 if farther else 0
+        if self._farther >= c.exit_windows:
+            self.since = None
+            return "cancel"
+        late = t - self.since >= c.approach_max_s
+        if env == "blind" or room is None or room <= c.approach_m or late:
+            self.since = None
+            return "start"
+        return "approach"
+
+
 def choose_direction(
     t: float,
     opened: dict[str, float],

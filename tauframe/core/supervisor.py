@@ -36,6 +36,7 @@ from tauframe.core.classify import (
     usable,
 )
 from tauframe.core.manoeuvre import (
+    Approach,
     HeadingTracker,
     Manoeuvre,
     YawResponse,
@@ -100,6 +101,7 @@ class Supervisor:
         self._opened: dict[str, float] = {}  # side -> when its wall was last seen to end
         self._ended: tuple[float, float, float | None] | None = None  # when, way, how far
         self._exits = 0  # decisions in a row that would end the manoeuvre
+        self.approach = Approach()  # a classified turn driven towards (commit.approach_m)
         self._last_h: float | None = None  # the measured heading at the last decision
         self._wall_env, self._wall_run = "", 0  # the last raw class and its run length
         self._both_seen = False  # a decision has classed "corridor" (both sides seen)
@@ -171,10 +173,20 @@ class Supervisor:
                     tie = len(sides) == 2 or (other is not None and t - other <= c.tie_s)
                     if not flat_view or tie:
                         self._opened[side] = t
-            if env == "turn":
-                d = choose_direction(t, self._opened, self._ended, readings, hist, self.config)
-                self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
-                self.blind.came_along = self.blind.course if self.blind.course is not None else h
+            if env == "turn" or self.approach.active:
+                if not self.approach.active:  # chosen once, when the turn is classified
+                    o, e = self._opened, self._ended
+                    self.approach.direction = choose_direction(t, o, e, readings, hist, self.config)
+                ended = None if self._ended is None else self._ended[0]
+                step = self.approach.step(t, env, readings, self.config, self._v, ended)
+                if step == "approach":
+                    return "turn"
+                if step == "start":
+                    d = self.approach.direction
+                    self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
+                    self.blind.came_along = (
+                        self.blind.course if self.blind.course is not None else h
+                    )
             return env
         turned = m.turned(h)
         if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
@@ -189,6 +201,8 @@ class Supervisor:
             # the same way (``_turned_to``) rather than choosing again
             self.manoeuvre, self._turned_to = None, m.direction
             self._ended = (t, m.direction, turned)
+            if env == "turn" and not c.exit_hysteresis:  # judged afresh: turn_tau_s
+                env = classify(readings, self.config.classify, history=hist)
             return env
         if env == "blind":  # the fallback turns in place; the manoeuvre waits for features
             return env
@@ -328,13 +342,15 @@ class Supervisor:
             self.blind.seen()
             if self.manoeuvre is not None or env != "turn":
                 self._turned_to = None
-            free = free_distance(readings, self.config.classify, self._v)
+            free = free_distance(readings, self.config.classify, self._v, self.config.blind.ahead)
             self._free_m = 0.0 if env == "turn" else free
         if law is None:
             return Decision(self._blind_command(t, phase, readings), env)
         cmd = self._run(law, readings, t, phase)
         if self.manoeuvre is not None and env == "turn":
             cmd = self._committed(cmd, readings)
+        elif self.approach.active and env == "turn":  # straight on to the corner
+            cmd = Command(min(cmd.v, self.config.commit.approach_speed), 0.0, cmd.law, cmd.phase)
         return Decision(self._governed(cmd, readings), env)
 
     def _governed(self, cmd: Command, readings: Readings) -> Command:

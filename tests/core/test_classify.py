@@ -150,6 +150,14 @@ def test_free_distance_is_the_nearest_tau_times_speed() -> None:
     assert free_distance(rd({}), CFG, 1.0) == math.inf
 
 
+def test_free_distance_ahead_needs_an_inner_roi() -> None:
+    side_only = rd({"fr": 5.36})  # the side wall 2.7 m along the heading at 0.5 m/s
+    assert free_distance(side_only, CFG, 0.5) == pytest.approx(2.68)
+    assert free_distance(side_only, CFG, 0.5, ahead=True) == 0.0
+    with_inner = rd({"fr": 5.36, "r": 8.0})
+    assert free_distance(with_inner, CFG, 0.5, ahead=True) == pytest.approx(2.68)
+
+
 def test_rose_marks_the_side_whose_outer_roi_looks_through_an_opening() -> None:
     before = corridor()
     # the left wall ended: fl now sees the far wall at 5.5 s instead of the side wall

@@ -184,6 +184,31 @@ def test_single_wall_missing_reading_goes_straight() -> None:
     assert (cmd.u, cmd.v) == (0.0, 0.5)
 
 
+@pytest.mark.parametrize("side,roi,inner", [("left", "fl", "l"), ("right", "fr", "r")])
+def test_single_wall_fallback_holds_the_same_wall_on_the_inner_roi(
+    side: str, roi: str, inner: str
+) -> None:
+    c = 1.5
+    law = SingleWall(
+        SingleWallConfig(roi=roi, side=side, k=1.0, c=c, v=V, max_u=5.0, fallback=inner)
+    )
+    assert law.rois() == {roi, inner}
+    y_rest = theory.single_wall_rest(c, ANGLES[roi], R, V, side)
+    towards = 1.0 if side == "left" else -1.0
+
+    def without_outer(y: float) -> dict[str, RoiReading]:
+        return {**wall_only(y, side), roi: reading(None, roi)}
+
+    near = law.command(without_outer(y_rest + 0.1 * towards), ACT).u
+    far = law.command(without_outer(y_rest - 0.1 * towards), ACT).u
+    assert near * towards < 0 and far * towards > 0  # as on the outer ROI
+    # at the outer ROI's rest distance the scaled inner tau is within 1 % of c
+    assert law.command(without_outer(y_rest), ACT).u == pytest.approx(0.0, abs=0.015)
+    # no fallback: straight on, as before
+    plain = SingleWall(SingleWallConfig(roi=roi, side=side, k=1.0, c=c, v=V, max_u=5.0))
+    assert plain.command(without_outer(y_rest + 0.1 * towards), ACT).u == 0.0
+
+
 def test_single_wall_rejects_nonpositive_c() -> None:
     with pytest.raises(ValidationError, match="c must be a tau > 0 s or 'auto'"):
         SingleWallConfig(c=-1.0)

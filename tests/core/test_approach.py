@@ -1,0 +1,97 @@
+"""``commit.approach_m``: a classified turn is driven towards, straight and slowly,
+until the wall ahead is near, and only then turned, in a direction chosen then
+(issue 12: turns begun 4 m before a corner, before its opening, hit its near wall)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from core.test_manoeuvre import BLIND, CORRIDOR, SIDES, Body, drive, rd, supervisor
+
+from tauframe.config.settings import SupervisorConfig
+from tauframe.core.manoeuvre import Approach
+from tauframe.core.supervisor import Decision
+
+# the wall ahead 3.5 s away at 1 m/s (a turn), the right side a little farther
+FAR = rd(3.0, 3.1, 3.5, 2.9, 3.4)
+# the same sensed at half the speed (every tau doubles), then with the left wall
+# ended (its outer ROI sees through the opening)
+FAR_SLOW = rd(6.0, 6.2, 7.0, 5.8, 6.8)
+FAR_SLOW_LEFT_OPEN = rd(12.0, 6.2, 7.0, 5.8, 6.8)
+# a metre or less ahead at the approach speed; the right side still farther
+NEAR = rd(1.6, 1.5, 1.2, 1.4, 1.9)
+
+
+def acts(frames: list[tuple[float, Decision, float]], t0: float, t1: float) -> list[Decision]:
+    return [d for t, d, _ in frames if t0 <= t < t1 and d.command.phase == "act"]
+
+
+def script(**commit: Any) -> list[tuple[float, Decision, float]]:
+    sup = supervisor(commit={"open_rise": 0.6, **commit})
+    parts = [(CORRIDOR, 1.3), (FAR, 0.65), (FAR_SLOW, 0.65), (FAR_SLOW_LEFT_OPEN, 1.3)]
+    parts.append((NEAR, 3.0))
+    return drive(sup, parts, Body(0.0))
+
+
+def test_approach_drives_straight_on_until_the_wall_is_near() -> None:
+    frames = script(approach_m=1.0, approach_speed=0.5)
+    far = acts(frames, 1.3, 3.9)
+    assert far and all(d.env == "turn" for d in far)
+    assert all(d.command.u == 0.0 and d.command.v <= 0.5 for d in far)
+    near = acts(frames, 3.9, 6.9)
+    assert near[0].env == "turn" and abs(near[0].command.u) >= 0.5
+
+
+def test_approach_keeps_the_direction_chosen_when_the_turn_was_classified() -> None:
+    # chosen on the first "turn" window, where the right side read farther
+    at_once = [d for d in acts(script(), 1.3, 6.9) if d.command.u != 0.0]
+    assert at_once[0].command.u < 0.0
+    # approached: the left wall's end seen on the way does not change it (chosen
+    # late, close to the corner, directions went wrong more often)
+    approached = [d for d in acts(script(approach_m=1.0), 1.3, 6.9) if d.command.u != 0.0]
+    assert approached[0].command.u < 0.0
+
+
+def config(**commit: Any) -> SupervisorConfig:
+    return SupervisorConfig.model_validate(
+        {"classify": {**SIDES, "turn_tau_s": 4.0}, "commit": commit}
+    )
+
+
+def test_approach_step_starts_at_once_without_a_reading_ahead_or_blind() -> None:
+    cfg = config(approach_m=1.5)
+    assert Approach().step(0.0, "turn", FAR, cfg, 1.0) == "approach"
+    no_inner = rd(3.0, None, None, None, 3.4)
+    assert Approach().step(0.0, "turn", no_inner, cfg, 1.0) == "start"
+    a = Approach()
+    assert a.step(0.0, "turn", FAR, cfg, 1.0) == "approach"
+    assert a.step(0.65, "blind", BLIND, cfg, 1.0) == "start" and not a.active
+    assert Approach().step(0.0, "turn", FAR, config(), 1.0) == "start"  # off
+
+
+def test_approach_step_ends_on_distance_time_or_a_recent_turn() -> None:
+    cfg = config(approach_m=1.5, approach_max_s=4.0, continue_s=3.0)
+    a = Approach()
+    assert a.step(0.0, "turn", FAR, cfg, 1.0) == "approach"  # 2.9 m ahead
+    assert a.step(0.65, "turn", FAR, cfg, 0.5) == "start"  # 1.45 m at 0.5 m/s
+    a = Approach()
+    assert a.step(0.0, "turn", FAR, cfg, 1.0) == "approach"
+    assert a.step(3.9, "wall_left", FAR, cfg, 1.0) == "approach"
+    assert a.step(4.0, "turn", FAR, cfg, 1.0) == "start"  # approach_max_s
+    # within continue_s of the last manoeuvre's end: the same corner, at once
+    assert Approach().step(10.0, "turn", FAR, cfg, 1.0, ended=8.0) == "start"
+    assert Approach().step(10.0, "turn", FAR, cfg, 1.0, ended=6.0) == "approach"
+
+
+def test_approach_step_is_cancelled_by_room_ahead_not_the_class() -> None:
+    cfg = config(approach_m=1.5, exit_windows=2)
+    a = Approach()
+    assert a.step(0.0, "turn", FAR, cfg, 1.0) == "approach"  # 2.9 m ahead
+    # at half the speed the same wall reads twice the tau: "corridor", still 2.9 m
+    assert a.step(0.65, "corridor", FAR_SLOW, cfg, 0.5) == "approach"
+    assert a.step(1.3, "corridor", FAR_SLOW, cfg, 0.5) == "approach"
+    far_away = rd(9.0, 9.1, 9.5, 8.9, 9.4)  # 8.9 m: the turn was a false one
+    assert a.step(1.95, "corridor", far_away, cfg, 1.0) == "approach"
+    assert a.step(2.6, "turn", FAR, cfg, 1.0) == "approach"  # not in a row
+    assert a.step(3.25, "corridor", far_away, cfg, 1.0) == "approach"
+    assert a.step(3.9, "corridor", far_away, cfg, 1.0) == "cancel" and not a.active
