@@ -43,6 +43,8 @@
 # A classified turn is driven towards, straight at 0.5 m/s, until the inner ROIs see
 # the wall ahead within 2 m, and turned there (commit.approach_m): turned where it was
 # classified, 4 m before the wall, a 3 m corner was turned before its opening began.
+# A single-wall law whose outer ROI has no reading uses the same side's inner ROI,
+# scaled to the outer one's angle (fallback), instead of driving straight on.
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -68,8 +70,10 @@ controllers:
       - {left: fl, right: fr, k: 0.1}
       - {left: l, right: r, k: 0.1}
   corner: {type: turn, v: 0.5, max_u: 1.0}
-  wall_left: {type: single_wall, roi: fl, side: left, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0}
-  wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0}
+  wall_left: {type: single_wall, roi: fl, side: left, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
+              fallback: l}
+  wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
+               fallback: r}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5,

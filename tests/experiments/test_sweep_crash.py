@@ -50,5 +50,8 @@ def test_run_local_a_crash_under_load_is_tried_again(tmp_path: Path) -> None:
     todo = specs([None, "once", None, None, "once", None])
     results = sweep(tmp_path, todo, workers=2)
     assert {name: r["status"] for name, r in results.items()} == {s.name: "ok" for s in todo}
-    # the pool was replaced after each crash: more than two worker processes served
-    assert len({r["pid"] for r in results.values()}) > 2
+    # each crashed run was tried again in another, live process (counting distinct pids
+    # was timing-dependent: under load one worker of a pool can serve every run it gets)
+    for name in ("r01", "r04"):
+        died = int((tmp_path / "runs" / name / "crashed-once").read_text())
+        assert results[name]["pid"] != died

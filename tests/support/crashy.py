@@ -20,7 +20,7 @@ def run(spec: RunSpec, run_dir: str) -> dict[str, Any]:
     mode = spec.params.get("crash")
     marker = folder / "crashed-once"
     if mode == "always" or (mode == "once" and not marker.exists()):
-        marker.touch()
+        marker.write_text(str(os.getpid()))  # the process that died
         os.kill(os.getpid(), signal.SIGSEGV)
     (folder / "summary.json").write_text("{}")
     return {"status": "ok", "error": None, "wall_s": 0.0, "pid": os.getpid()}
