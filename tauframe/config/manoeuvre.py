@@ -131,8 +131,9 @@ class Commit(Strict):
         None,
         gt=0.0,
         description="once 'turn' is classified, drive on straight until the inner ROIs see"
-        " the wall ahead within this (tau x speed), then turn, choosing the direction then"
-        " (a corner read 4 m early was turned in place before its opening); null: at once",
+        " the wall ahead within this (tau x speed), then turn the way chosen at the"
+        " classification (a corner read 4 m early was turned in place before its"
+        " opening); null: at once",
     )
     exit_hysteresis: bool = Field(
         True,
