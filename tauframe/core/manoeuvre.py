@@ -128,14 +128,15 @@ class Approach:
     began. Measured over the committed turns of 936 recorded runs: of those begun
     more than 0.625 corridor widths before the corner, 38 of 203 (19 %) collided
     within 8 s; of those begun later, 21 of 529 (4 %). So the robot drives on
-    straight until the inner ROIs see the wall ahead within ``approach_m``. The direction is still chosen when the turn is
-    classified (``direction``, set by the supervisor): chosen at the end of the
-    approach, close to the corner, where the open side's ROIs look into the opening
-    and see little, it went the wrong way more often (seed 6104, every world kind:
-    17 runs lost, 9 of them with a wrong-way turn). Blind, or with no reading on the
-    inner ROIs, the turn starts at once, as without the setting; ``exit_windows``
-    decisions in a row that see ``APPROACH_FARTHER`` times the room ahead there was
-    when it began cancel the approach (a false turn)."""
+    straight until the inner ROIs see the wall ahead within ``approach_m``. The
+    direction is still chosen when the turn is classified (``direction``, set by the
+    supervisor): chosen at the end of the approach, close to the corner, where the
+    open side's ROIs look into the opening and see little, it went the wrong way more
+    often (seed 6104, every world kind: 17 runs lost, 9 of them with a wrong-way
+    turn). Blind, or with no reading on the inner ROIs, the turn starts at once, as
+    without the setting; ``exit_windows`` decisions in a row that see
+    ``APPROACH_FARTHER`` times the room ahead there was when it began cancel the
+    approach (a false turn)."""
 
     def __init__(self) -> None:
         self.since: float | None = None
