@@ -45,6 +45,9 @@
 # classified, 4 m before the wall, a 3 m corner was turned before its opening began.
 # A single-wall law whose outer ROI has no reading uses the same side's inner ROI,
 # scaled to the outer one's angle (fallback), instead of driving straight on.
+# ORB's FAST corner threshold is 10, not 20: low-contrast walls (the realistic
+# textures) give more corners to track (every world kind, seeds 6104 and 6105:
+# 223/312 against 218).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -57,7 +60,7 @@ platform:
   robot: {model: unicycle, radius_m: 0.3, jitter_offset_m: 0.1, jitter_yaw_rad: 0.05}
   renderer: auto
   max_time_s: 90
-detector: {type: orb}
+detector: {type: orb, fast_threshold: 10}
 flow: {type: pyrlk, win_size: 15, max_level: 3, fb_max_px: 1.0}
 tau: {type: radial, form: midpoint, derotate: true}
 rois: {type: paper5, statistic: median, min_count: 5}
