@@ -48,6 +48,8 @@
 # ORB's FAST corner threshold is 10, not 20: low-contrast walls (the realistic
 # textures) give more corners to track (every world kind, seeds 6104 and 6105:
 # 223/312 against 218).
+# A blind creep stops on a frame, sensed after three straight commands, that sees the
+# way ahead within clearance_m (built in, no setting).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0

@@ -71,15 +71,21 @@ class BlindFallback:
         turning: float | None,
         turned_to: float | None,
         room_m: float,
+        ahead_m: float | None = None,
     ) -> Command:
         """``turning``: the direction of a committed manoeuvre in force (it turns on in
         place); ``turned_to``: that of one just ended (the recovery rotates on the same
         way rather than choosing again); ``room_m``: free space still ahead of what
-        the last readings showed, less what has been driven since."""
+        the last readings showed, less what has been driven since; ``ahead_m``: how
+        far ahead this frame's inner ROIs see, where it was sensed driving straight
+        (None: no such reading). Nearer than ``clearance_m``, no creep goes on: a
+        probe begun 0.05 m from a box's face read l = 1.12 s at 0.3 m/s (0.34 m) and
+        crept on into it (open_box, seed 6105)."""
         b = self.config.blind
         if b.action == "stop":
             return Command(0.0, 0.0, "blind", phase)
-        if turning is None and room_m > b.clearance_m:
+        blocked = ahead_m is not None and ahead_m < b.clearance_m
+        if turning is None and room_m > b.clearance_m and not blocked:
             return Command(b.speed, 0.0, "blind", phase)
         if b.action == "slow":
             return Command(0.0, 0.0, "blind", phase)
@@ -98,7 +104,9 @@ class BlindFallback:
         at_bound = not self._bound_probed and self.beyond(heading, r.direction)
         probing = self._probe_since is not None
         wide = turned >= b.rotate_rad or at_bound or probing
-        if wide and features >= max(self.config.classify.min_features, 10):
+        if wide and blocked:  # the view probed is right ahead: rotate on from here
+            self.recovery, self._probe_since = Recovery(t, heading, r.direction), None
+        elif wide and features >= max(self.config.classify.min_features, 10):
             # a new view: creep to measure it, no farther than clearance_m unseen
             if self._probe_since is None:
                 self._probe_since, self._bound_probed = t, self._bound_probed or at_bound

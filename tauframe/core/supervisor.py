@@ -42,6 +42,7 @@ from tauframe.core.manoeuvre import (
     YawResponse,
     bend,
     choose_direction,
+    inner_room,
     near,
     room_ahead,
 )
@@ -52,6 +53,10 @@ from tauframe.core.window import ReadingWindow
 __all__ = ["ENVIRONMENTS", "Decision", "Supervisor", "average_readings", "classify", "usable"]
 
 ENVIRONMENTS = ("corridor", "wall_left", "wall_right", "turn", "blind")
+#: a blind frame measures the way ahead after this many straight commands in a row:
+#: the first frames after a rotation in place read 1-2.5 s where the truth was 19-50 s
+#: (every world kind, seeds 6104 and 6105), and stopped creeps that were safe
+STRAIGHT_FRAMES = 3
 
 
 @dataclass(frozen=True)
@@ -86,6 +91,7 @@ class Supervisor:
         self._last_v = 0.0  # the speed the last decision's window was sensed at
         self._v = 0.0  # the speed of the last command sent
         self._u = 0.0  # and its turn rate
+        self._straight_n = 0  # commands in a row that drove straight on
         self._t_prev: float | None = None
         self._travel = 0.0  # metres commanded since the last readings that were not blind
         # headway_s / unseen_speed: the speed limit of the last decision; before the
@@ -257,6 +263,8 @@ class Supervisor:
         self._t_prev = t
         decision = self._step(t, readings)
         self._v, self._u = decision.command.v, decision.command.u
+        straight = self._v > 1e-3 and self._u == 0.0
+        self._straight_n = self._straight_n + 1 if straight else 0
         return decision
 
     def _step(self, t: float, readings: Readings) -> Decision:
@@ -389,8 +397,13 @@ class Supervisor:
         return bend(cmd, readings, d, self.config, limit, self.yaw.ratio)
 
     def _blind_command(self, t: float, phase: str, readings: Readings) -> Command:
-        """The fallback (tauframe/core/blind.py): never forward into what was last seen."""
-        m = self.manoeuvre
+        """The fallback (tauframe/core/blind.py): never forward into what was last seen,
+        nor into what a frame sensed creeping straight on sees (its taus are distances
+        over that speed): nearer than the room left, it is the room left."""
+        m, straight = self.manoeuvre, self._straight_n >= STRAIGHT_FRAMES
+        ahead = inner_room(readings, self.config, self._v) if straight else None
+        if ahead is not None and ahead < self._free_m - self._travel:
+            self._free_m, self._travel = ahead, 0.0
         return self.blind.command(
             t,
             phase,
@@ -400,6 +413,7 @@ class Supervisor:
             turning=None if m is None else m.direction,
             turned_to=self._turned_to,
             room_m=self._free_m - self._travel,
+            ahead_m=ahead,
         )
 
     def _run(self, law: str, readings: Readings, t: float, phase: str) -> Command:
