@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from tauframe.core.supervisor import usable
 from tauframe.core.types import Command, ControlState, Readings
+from tauframe.core.wallfit import wall_bearing
 from tauframe.extend.hookspecs import Register, hookimpl
 
 from .tau_balancing import saturate
@@ -42,6 +43,12 @@ class SingleWallConfig(BaseModel):
     max_u: float = Field(1.0, gt=0.0, description="turn-rate saturation, rad/s")
     fallback: str | None = Field(
         None, description="ROI used when ``roi`` has no reading (the same side's inner ROI)"
+    )
+    align_k: float = Field(
+        0.0,
+        ge=0.0,
+        description="rad/s per rad of the wall's vanishing bearing (its plane fit), added"
+        " to u: the law turns parallel to the wall as well as holding its tau; 0: off",
     )
     fallback_ratio: float = Field(
         2.26,
@@ -96,10 +103,17 @@ class SingleWall:
             if self.c is None and tau is not None:
                 lo, hi = self.config.c_min or 0.0, self.config.c_max or math.inf
                 self.c = min(max(tau, lo), hi)  # a distant or noisy first reading: bounded
-        if tau is None or self.c is None:
-            return Command(self.config.v, 0.0, self.name, state.phase)
-        u = saturate(self.sign * self.config.k * (tau - self.c), self.config.max_u)
-        return Command(self.config.v, u, self.name, state.phase)
+        u = 0.0
+        if tau is not None and self.c is not None:
+            u = self.sign * self.config.k * (tau - self.c)
+        if self.config.align_k > 0.0:
+            # the wall's own direction, from whichever ROIs its features fall in: a
+            # wall seen only across the image centre (yawed at it) still turns the
+            # robot parallel to it, where the tau term had nothing or the wrong side
+            bearing = wall_bearing(readings, self.sign)
+            if bearing is not None:
+                u += self.config.align_k * bearing
+        return Command(self.config.v, saturate(u, self.config.max_u), self.name, state.phase)
 
 
 @hookimpl

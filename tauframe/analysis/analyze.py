@@ -138,7 +138,8 @@ def _closed_form(
             return list(theory.pairs_eigenvalues(ka, half_width, v))
     if getattr(ctrl, "name", "") == "single_wall" and getattr(ctrl, "c", None) is not None:
         cfg = ctrl.config
-        return list(theory.single_wall_eigenvalues(cfg.k, ctrl.c, angles[cfg.roi][0]))
+        align = float(getattr(cfg, "align_k", 0.0))
+        return list(theory.single_wall_eigenvalues(cfg.k, ctrl.c, angles[cfg.roi][0], align))
     return None
 
 
@@ -169,7 +170,8 @@ def analyse(
         for name, a in angles.items():
             tau = theory.roi_tau(a, y, theta, half_width, v)
             ok = math.isfinite(tau) and tau > 0
-            seen[name] = RoiReading(name, tau if ok else None, 100 if ok else 0)
+            wall = theory.roi_wall(a, y, theta, half_width, v) if ok else None
+            seen[name] = RoiReading(name, tau if ok else None, 100 if ok else 0, wall)
         return seen
 
     def steer(y: float, theta: float) -> float:

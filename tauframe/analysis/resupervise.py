@@ -24,12 +24,15 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from tauframe.analysis.failures import committed_turns, number
 from tauframe.errors import DataError, UserError
+
+if TYPE_CHECKING:
+    from tauframe.core.types import RoiReading
 
 #: a logged u and a replayed one closer than this are the same command
 U_TOLERANCE = 1e-3
@@ -80,7 +83,7 @@ def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> l
     """The decisions of a fresh supervisor built from ``config`` on the logged readings."""
     from tauframe.config.model import validate
     from tauframe.core.pipeline import Pipeline
-    from tauframe.core.types import Motion, RoiReading
+    from tauframe.core.types import Motion
     from tauframe.extend import manager
 
     registry = manager.load_registry()
@@ -97,10 +100,7 @@ def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> l
             if prev is not None and t > prev[0]:
                 rate = math.remainder(yaw - prev[1], 2.0 * math.pi) / (t - prev[0])
             motion, prev = Motion(yaw_rate=rate), (t, yaw)
-        readings = {
-            n: RoiReading(n, number(row.get(f"tau_{n}")), int(number(row.get(f"n_{n}")) or 0))
-            for n in names
-        }
+        readings = {n: _reading(row, n) for n in names}
         d = sup.step(t, readings, motion)
         c = d.command
         out.append(Decision(t, c.law, d.env, c.u, c.v, c.phase))
@@ -214,3 +214,13 @@ def resupervise_command(runs: Sequence[Path], sets: Sequence[str]) -> int:
         f" now the corner's way {better}, now the wrong way {worse}"
     )
     return 0
+
+
+def _reading(row: dict[str, str], name: str) -> RoiReading:
+    """A ROI's logged reading, with its plane fit where the log has one."""
+    from tauframe.core.types import RoiReading, WallFit
+
+    a, b = number(row.get(f"wall_a_{name}")), number(row.get(f"wall_b_{name}"))
+    wall = WallFit(a, b) if a is not None and b is not None else None
+    count = int(number(row.get(f"n_{name}")) or 0)
+    return RoiReading(name, number(row.get(f"tau_{name}")), count, wall)

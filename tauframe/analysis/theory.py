@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tauframe.core.types import CameraModel, FloatArray
+from tauframe.core.types import CameraModel, FloatArray, WallFit
 
 Field = Callable[[FloatArray], FloatArray]
 
@@ -123,6 +123,21 @@ def roi_tau(angles: Sequence[float], y: float, theta: float, half_width: float, 
     return sum(values) / len(values)
 
 
+def roi_wall(
+    angles: Sequence[float], y: float, theta: float, half_width: float, v: float
+) -> WallFit | None:
+    """The plane fit a ROI's features give in the model (:mod:`tauframe.core.wallfit`):
+    the wall its central column sees, y = +-R, is p X + q Y = 1 in the robot's frame
+    with p = sin(theta) / (+-R - y), q = cos(theta) / (+-R - y), and the fit is
+    1/tau = v p - v q xn. None for a ray down the corridor."""
+    alpha = sum(angles) / len(angles)
+    sp = math.sin(theta + alpha)
+    if abs(sp) < 1e-12:
+        return None
+    d = (half_width if sp > 0 else -half_width) - y
+    return WallFit(v * math.sin(theta) / d, -v * math.cos(theta) / d)
+
+
 def cot(alpha: float) -> float:
     return 1.0 / math.tan(abs(alpha))
 
@@ -168,19 +183,25 @@ def single_wall_rest(c: float, alpha: float, half_width: float, v: float, side: 
     return half_width - gap if side == "left" else -half_width + gap
 
 
-def single_wall_jacobian(k: float, c: float, alpha: float, v: float) -> FloatArray:
-    """J = [[0, v], [-k f / v, -k f c]] with f = cot|alpha|, at the rest point, either
-    side (the sign of the law mirrors the sign of the wall)."""
+def single_wall_jacobian(
+    k: float, c: float, alpha: float, v: float, align_k: float = 0.0
+) -> FloatArray:
+    """J = [[0, v], [-k f / v, -k f c - align_k]] with f = cot|alpha|, at the rest
+    point, either side (the sign of the law mirrors the sign of the wall)."""
     f = cot(alpha)
-    return np.array([[0.0, v], [-k * f / v, -k * f * c]])
+    return np.array([[0.0, v], [-k * f / v, -k * f * c - align_k]])
 
 
-def single_wall_eigenvalues(k: float, c: float, alpha: float) -> tuple[complex, complex]:
+def single_wall_eigenvalues(
+    k: float, c: float, alpha: float, align_k: float = 0.0
+) -> tuple[complex, complex]:
     """lambda = -k f c / 2 +- sqrt(k f (k f c^2 - 4)) / 2, f = cot|alpha| (the paper's
     form); complex, so the response oscillates, when k < 4 / (f c^2). Independent of
-    the speed and the corridor width."""
+    the speed and the corridor width. ``align_k`` (the law's turn towards the wall's
+    vanishing bearing, -theta) adds to the damping: lambda^2 + (k f c + align_k)
+    lambda + k f."""
     f = cot(alpha)
-    return _quadratic_roots(k * f * c, k * f)
+    return _quadratic_roots(k * f * c + align_k, k * f)
 
 
 def _quadratic_roots(b: float, c: float) -> tuple[complex, complex]:

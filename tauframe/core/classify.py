@@ -1,8 +1,9 @@
 """Environment classification from ROI readings: the cues and the rules.
 
-Every cue here is computed from what the readings already carry — a tau and a
-feature count per ROI — and, for the cues that need it, the readings of the last
-decision (one sense window earlier). None needs features on the wall straight
+Every cue here is computed from what the readings already carry — a tau, a
+feature count and the features' plane fit per ROI (:mod:`tauframe.core.wallfit`) —
+and, for the cues that need it, the readings of the last decision (one sense
+window earlier). None needs features on the wall straight
 ahead: the central ROI looks down the corridor, where a sparse texture often gives
 it no features at all, so the wall ahead must also be recognised from the side
 ROIs (their taus falling together) and from counts. docs/control.md lists each cue
@@ -18,6 +19,8 @@ from dataclasses import dataclass
 
 from tauframe.config.settings import Classify
 from tauframe.core.types import Readings, RoiReading
+from tauframe.core.wallfit import combine as combine_walls
+from tauframe.core.wallfit import wall_bearing, wall_side
 
 
 def usable(readings: Readings, name: str | None) -> float | None:
@@ -187,7 +190,11 @@ def classify(
     if approach(readings, cfg, history) or flat(readings, cfg):
         return "turn"
     if not has_left and not has_right:
-        return "blind"
+        # only the centre reads: a wall its plane fit can follow is still a wall
+        side = wall_side(readings, [cfg.centre] if cfg.centre else [])
+        if side is None:
+            return "blind"
+        return "wall_left" if side > 0 else "wall_right"
     if cfg.imbalance is not None:
         for lv, rv in zip(left, right, strict=False):  # extra ROIs on one side: unpaired
             if lv is not None and rv is not None and abs(lv - rv) / (lv + rv) >= cfg.imbalance:
@@ -195,8 +202,41 @@ def classify(
     if jumped(readings, cfg, history) or emptied(readings, cfg, history):
         return "turn"
     if has_left and has_right:
-        return "corridor"
+        across = one_wall(readings, cfg)
+        if across is None:
+            return "corridor"
+        return "wall_left" if across > 0 else "wall_right"
+    # the wall's side by its plane fit, not by the ROIs it falls in: yawed at a wall,
+    # its far part shows across the image centre (tauframe.core.wallfit)
+    seen_side = 1.0 if has_left else -1.0
+    side = wall_side(readings, (cfg.left if has_left else cfg.right) or [])
+    if side is not None and (side == seen_side or crossing(readings, side)):
+        return "wall_left" if side > 0 else "wall_right"
     return "wall_left" if has_left else "wall_right"
+
+
+def one_wall(readings: Readings, cfg: Classify) -> float | None:
+    """Both sides read, but one side's ROIs see the other side's wall across the image
+    centre (their plane fits put it there, ``crossing``): that wall's side, else None.
+    Why: yawed at a wall, its near part fills the outer ROI and its far part shows in
+    the other side's inner ROI, and "both sides read" made it a corridor whose
+    balancing law, with no pair complete, drove straight into it (single wall left,
+    realistic, 3.0 m, 0.9 m / 0.3 rad off, seed 6105: both fits on the left wall)."""
+    lw, rw = wall_side(readings, cfg.left or []), wall_side(readings, cfg.right or [])
+    if rw == 1.0 and lw != -1.0 and crossing(readings, 1.0):
+        return 1.0
+    if lw == -1.0 and rw != 1.0 and crossing(readings, -1.0):
+        return -1.0
+    return None
+
+
+def crossing(readings: Readings, side: float) -> bool:
+    """Whether the wall fitted on ``side`` is seen across the image centre: then it
+    converges and vanishes on the other side, at least ``CROSSING_RAD`` from the
+    heading (a wall can show on the far side of the centre only so; a fit that puts
+    the wall across without that is a noisy sign)."""
+    bearing = wall_bearing(readings, side)
+    return bearing is not None and -side * bearing >= CROSSING_RAD
 
 
 def open_side(
@@ -238,6 +278,9 @@ def open_side(
         return 1.0 if "left" in gone else -1.0
     has_left, has_right = seen(readings, cfg.left), seen(readings, cfg.right)
     if has_left != has_right:
+        wall, seen_side = wall_side(readings), 1.0 if has_left else -1.0
+        if wall is not None and (wall == seen_side or crossing(readings, wall)):
+            return -wall  # away from the seen wall, on its side by its plane fit
         names = (cfg.left if has_left else cfg.right) or []
         taus = [v for n in names if (v := usable(readings, n)) is not None]
         centre = usable(readings, cfg.centre)
@@ -314,6 +357,8 @@ OUTER_MARGIN = 0.05
 #: open_side: without a mirrored pair, one side's nearest reading this many times the
 #: other's is the closed side
 NEARER = 1.5
+#: classify: a wall fitted across the image centre vanishes at least this far the other way
+CROSSING_RAD = 0.1
 
 
 def free_distance(readings: Readings, cfg: Classify, speed: float, ahead: bool = False) -> float:
@@ -358,5 +403,7 @@ def average_readings(
         n = [r[name].count for r in window if name in r]
         ok = values and len(values) >= min_fraction * len(window)
         value = float(combine(values)) if ok else None
-        out[name] = RoiReading(name, value, round(count_of(n)) if n else 0)
+        fits = [f for r in window if name in r and (f := r[name].wall) is not None]
+        wall = combine_walls(fits) if value is not None else None
+        out[name] = RoiReading(name, value, round(count_of(n)) if n else 0, wall)
     return out

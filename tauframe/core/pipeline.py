@@ -207,7 +207,8 @@ class Pipeline:
             self._observe(frame)
         field = self.tau.estimate(flow, frame.camera, frame.omega)
         regions = self.regions(frame.camera.width, frame.camera.height)
-        return Perception(flow, redetected, field, regions, read_rois(field, regions, self.stats))
+        readings = read_rois(field, regions, self.stats, frame.camera)
+        return Perception(flow, redetected, field, regions, readings)
 
     def _gaze(self) -> Gaze | None:
         """The gaze, if the config enables one; a platform without a pan joint is a

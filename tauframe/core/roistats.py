@@ -22,7 +22,8 @@ import numpy as np
 
 from tauframe.config.settings import RoiStatistics
 from tauframe.core.regionfit import divergence_tau, weighted_statistic
-from tauframe.core.types import BoolArray, FloatArray, Roi, RoiReading, TauField
+from tauframe.core.types import BoolArray, CameraModel, FloatArray, Roi, RoiReading, TauField
+from tauframe.core.wallfit import fit_wall
 
 
 def trimmed_mean(values: FloatArray, trim: float) -> float:
@@ -46,11 +47,21 @@ def statistic(values: FloatArray, stats: RoiStatistics) -> float:
 
 
 def read_rois(
-    field: TauField, regions: Sequence[Roi], stats: RoiStatistics
+    field: TauField,
+    regions: Sequence[Roi],
+    stats: RoiStatistics,
+    camera: CameraModel | None = None,
 ) -> dict[str, RoiReading]:
     """A reading per region; ``value`` is None when fewer than ``min_count`` features
-    (or, with ``estimator: divergence``, when the region's flow does not expand)."""
+    (or, with ``estimator: divergence``, when the region's flow does not expand). With
+    the ``camera``, each reading with a value carries its features' plane fit
+    (:mod:`tauframe.core.wallfit`)."""
     out: dict[str, RoiReading] = {}
+    xn = None
+    if camera is not None and len(field):
+        # about the tau centre where the estimator gives it (the direction of travel)
+        x = field.r[:, 0] if field.r is not None else field.points[:, 0] - camera.cx
+        xn = x / camera.fx
     for roi in regions:
         inside = roi.contains(field.points) if len(field) else np.zeros(0, dtype=bool)
         finite = np.isfinite(field.tau)  # a third-party estimator may leak inf/nan
@@ -61,7 +72,8 @@ def read_rois(
             if count >= stats.min_count
             else None
         )
-        out[roi.name] = RoiReading(roi.name, value, count)
+        wall = fit_wall(xn[sel], field.tau[sel]) if xn is not None and value is not None else None
+        out[roi.name] = RoiReading(roi.name, value, count, wall)
     return out
 
 

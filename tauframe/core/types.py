@@ -275,12 +275,48 @@ class Roi:
 
 
 @dataclass(frozen=True)
+class WallFit:
+    """A region's features fitted as one vertical plane: 1/tau = a + b * xn.
+
+    Why it holds: a ray at bearing beta meets the wall line p X + q Y = 1 (robot frame,
+    X ahead, Y left) at X with 1/X = p + q tan(beta), and tau = X / v; with
+    xn = (x - x_foe) / fx = -tan(beta) that is a = v p, b = -v q. So the fit gives,
+    without knowing the speed, which side of the path the wall is on (its nearest
+    point: left when b < 0) and where it vanishes (the bearing to turn to in order
+    to run parallel to it), whichever ROI its features fall in: a robot yawed at a
+    wall sees its far part across the image centre (:mod:`tauframe.core.wallfit`).
+    """
+
+    a: float  # 1/s
+    b: float  # 1/s per unit of normalised image x (right positive)
+
+    @property
+    def side(self) -> float:
+        """+1 when the wall's nearest point is on the left, -1 on the right."""
+        return 1.0 if self.b < 0.0 else -1.0
+
+    @property
+    def bearing(self) -> float:
+        """The wall's vanishing direction, rad from the direction of travel, left
+        positive: 0 for a wall parallel to the path, +-pi/2 for one straight ahead."""
+        if self.b == 0.0:
+            return math.copysign(math.pi / 2.0, self.a)
+        return math.atan(self.a / self.b)
+
+    def distance(self, speed: float) -> float:
+        """The perpendicular distance to the wall's line, m, at ``speed`` m/s."""
+        return speed / math.hypot(self.a, self.b)
+
+
+@dataclass(frozen=True)
 class RoiReading:
-    """The robust tau of one region, or ``None`` when it had fewer than min_count features."""
+    """The robust tau of one region, or ``None`` when it had fewer than min_count features;
+    ``wall`` the plane fitted to its features (None when they cannot fix one)."""
 
     name: str
     value: float | None
     count: int
+    wall: WallFit | None = None
 
 
 Readings = Mapping[str, RoiReading]

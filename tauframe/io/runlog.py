@@ -94,6 +94,8 @@ class RunLog:
     def __call__(self, r: FrameResult) -> None:
         row = self._row(r)
         with self._lock:
+            # due before a widening rewrite, which resets the flush clock
+            due = time.monotonic() - self._last_flush >= self.flush_s
             new = [c for c in row if c not in self._known]
             if new and self._columns:
                 self._widen(new)
@@ -103,7 +105,7 @@ class RunLog:
             if not self._pending:
                 self._oldest = time.monotonic()
             self._pending.append(row)
-            if time.monotonic() - self._last_flush >= self.flush_s:
+            if due or time.monotonic() - self._last_flush >= self.flush_s:
                 self._flush()
         self.frames += 1
         if self.camera is None:
@@ -177,6 +179,10 @@ class RunLog:
         for name, reading in r.readings.items():
             row[f"tau_{name}"] = _fmt(reading.value)
             row[f"n_{name}"] = str(reading.count)
+            # the plane fit (tauframe.core.wallfit); the columns from the first row on
+            wall = reading.wall
+            row[f"wall_a_{name}"] = _fmt(None if wall is None else wall.a)
+            row[f"wall_b_{name}"] = _fmt(None if wall is None else wall.b)
         truth = r.frame.truth
         if truth is not None and truth.x is not None:
             row["x"] = _fmt(truth.x, 7)

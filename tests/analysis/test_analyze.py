@@ -24,6 +24,7 @@ controllers:
   balance: {type: tau_balancing, v: 0.5, kf: 0.3, km: 0.05}
   wall: {type: single_wall, roi: fl, side: left, k: 0.5, c: 1.0, v: 0.5}
   wall_auto: {type: single_wall, roi: fr, side: right, k: 3.0, c: auto, v: 0.5}
+  wall_align: {type: single_wall, roi: fl, side: left, k: 0.5, c: 1.0, v: 0.5, align_k: 2.0}
   corner: {type: turn}
   diff: {type: tau_difference}
 supervisor:
@@ -102,6 +103,23 @@ def test_analyze_each_controller(config: Path, capsys: pytest.CaptureFixture[str
     for name in ("corner", "diff"):
         assert ctrl[name]["analysed"] is False and ctrl[name]["reason"]
         assert ctrl[name]["eigenvalues"] == []
+
+
+def test_analyze_single_wall_align_damps_as_the_closed_form(
+    config: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the law steers through the model's plane fits (theory.roi_wall): the numerical
+    # linearisation must match lambda^2 + (k f c + align_k) lambda + k f
+    rep = analyze(capsys, str(config), "--half-width", "0.8")
+    got = as_complex(rep["controllers"]["wall_align"]["eigenvalues"])
+    want = theory.single_wall_eigenvalues(0.5, 1.0, A_FL, align_k=2.0)
+    assert got == pytest.approx(list(want), rel=1e-4)
+    # the heading term damps: the plain law oscillates, this one does not, and its
+    # slow (distance) mode is the slower for it
+    plain = as_complex(rep["controllers"]["wall"]["eigenvalues"])
+    assert rep["controllers"]["wall"]["oscillatory"] is True
+    assert rep["controllers"]["wall_align"]["oscillatory"] is False
+    assert max(z.real for z in plain) < max(z.real for z in got) < 0.0
 
 
 def test_analyze_camera_options_and_set(config: Path, capsys: pytest.CaptureFixture[str]) -> None:

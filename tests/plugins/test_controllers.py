@@ -286,3 +286,24 @@ def test_controllers_are_registered(registry: Registry) -> None:
     names = registry.names("controller")
     for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
         assert name in names
+
+
+@pytest.mark.parametrize(("side", "sign"), [("left", 1.0), ("right", -1.0)])
+def test_single_wall_align_turns_parallel_to_the_fitted_wall(side: str, sign: float) -> None:
+    from tauframe.core.types import WallFit
+
+    law = SingleWall(SingleWallConfig(roi="fl", side=side, c=1.0, align_k=2.0, max_u=5.0))
+    # the law's ROIs read nothing; the far part of its wall, vanishing 0.3 rad towards
+    # the other side, shows in an inner ROI of the other side (yawed at the wall)
+    b = -sign * 1.0
+    wall = WallFit(a=math.tan(-sign * 0.3) * b, b=b)
+    assert wall.side == sign
+    readings = {"fl": reading(None, "fl"), "r": RoiReading("r", 8.0, 40, wall)}
+    u = law.command(readings, ACT).u
+    assert u == pytest.approx(2.0 * -sign * 0.3, rel=1e-6)  # away from the wall
+    # a fit of the other side's wall is not this law's wall
+    other = WallFit(a=wall.a, b=-b)
+    assert law.command({"r": RoiReading("r", 8.0, 40, other)}, ACT).u == 0.0
+    # align_k 0 (the default): the fit is ignored
+    plain = SingleWall(SingleWallConfig(roi="fl", side=side, c=1.0, max_u=5.0))
+    assert plain.command(readings, ACT).u == 0.0

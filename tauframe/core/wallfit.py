@@ -1,0 +1,126 @@
+"""Walls from the tau field: which side a wall is on and where it vanishes.
+
+A region's tau says how soon, not where: a robot yawed at a wall on its left sees the
+wall's far part across the image centre, in the right ROIs, and a law that takes the
+ROI's side for the wall's turned left into it (issue 12: single wall left, 0.9 m off
+and yawed 0.3 rad at it, 4 of 12 hit it in the first 2 s). For a plane, though, 1/tau
+is linear in the image x coordinate (``WallFit``), so a straight-line fit over a
+region's features gives the wall's side and its vanishing bearing. 1/tau is fitted,
+not tau: it is proportional to the flow, so its noise is additive, and it goes through
+zero at the vanishing point where tau is unbounded.
+
+Measured on rendered frames (tests/plugins/platforms/test_sim_wallfit.py: navigate.yaml's
+perception driven straight along a 3.0 m corridor, yawed 0.3 rad at its left wall,
+ROIs fl, l and fr): the fitted side is the true one in every fit, 167 on the bernoulli
+texture and 130 on posters, and the vanishing bearing is within 0.030 and 0.047 rad
+(median) of the corridor's direction. The inner ROI on the side the corridor vanishes
+to sees both walls' far parts about the vanishing point there, where one plane does
+not fit (1/tau is V-shaped); its fits are right half the time.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from tauframe.core.types import FloatArray, Readings, WallFit
+
+#: the fewest features, and the narrowest spread of normalised x, that fix a line
+MIN_FEATURES = 5
+MIN_SPREAD = 0.05
+#: the slope must be this many standard errors from zero
+MIN_T = 3.0
+#: Huber reweightings after the least-squares start (half the time of 8; the tests pass with either)
+ITERATIONS = 4
+#: a fit whose vanishing bearing is farther than this is a wall ahead, not one to follow
+MAX_BEARING = 1.0
+
+
+def fit_wall(xn: FloatArray, tau: FloatArray, huber_k: float = 1.345) -> WallFit | None:
+    """1/tau = a + b xn fitted robustly (Huber-weighted least squares) to the
+    features at normalised image x ``xn`` (about the tau centre); None when there are
+    too few or they are bunched in x."""
+    ok = np.isfinite(tau) & (tau > 0.0) & np.isfinite(xn)
+    xn, tau = xn[ok], tau[ok]
+    if len(xn) < MIN_FEATURES or float(xn.max() - xn.min()) < MIN_SPREAD:
+        return None
+    inv = 1.0 / np.maximum(tau, 1e-3)
+    w = np.ones(len(xn))
+    a = b = 0.0
+    for _ in range(ITERATIONS):  # weighted least squares in closed form: two unknowns
+        sw = float(w.sum())
+        mx, my = float(w @ xn) / sw, float(w @ inv) / sw
+        dx = xn - mx
+        sxx = float(w @ (dx * dx))
+        if sxx <= 0.0:
+            return None
+        b = float(w @ (dx * (inv - my))) / sxx
+        a = my - b * mx
+        e = np.abs(inv - a - b * xn)
+        sigma = max(1.4826 * float(np.median(e)), 1e-9)
+        w = np.minimum(1.0, huber_k * sigma / np.maximum(e, 1e-12))
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return None
+    # the slope's standard error: a sign no surer than MIN_T of it is noise (a sparse
+    # wall's features bunched on one poster; a region about the vanishing point,
+    # where 1/tau is near zero everywhere)
+    # (the residuals' robust spread, so a few gross outliers do not hide the slope)
+    sigma = 1.4826 * float(np.median(np.abs(inv - a - b * xn)))
+    spread = float(((xn - xn.mean()) ** 2).sum())
+    if spread <= 0.0 or abs(b) < MIN_T * sigma / math.sqrt(spread):
+        return None
+    return WallFit(a, b)
+
+
+def combine(fits: Sequence[WallFit]) -> WallFit | None:
+    """The window's fit: the median of each coefficient over the frames that had one."""
+    if not fits:
+        return None
+    return WallFit(statistics.median(f.a for f in fits), statistics.median(f.b for f in fits))
+
+
+def walls(readings: Readings, names: Iterable[str] | None = None) -> list[tuple[WallFit, int]]:
+    """The fits (with their feature counts) of the ROIs in ``names`` (all by default)
+    that have a value and a fit a wall can be followed by."""
+    out = []
+    for name, r in readings.items():
+        if names is not None and name not in names:
+            continue
+        if r.wall is not None and r.value is not None and abs(r.wall.bearing) <= MAX_BEARING:
+            out.append((r.wall, r.count))
+    return out
+
+
+def wall_side(
+    readings: Readings, names: Iterable[str] | None = None, share: float = 0.75
+) -> float | None:
+    """+1 (left) or -1 (right) when at least ``share`` of the fitted features of these
+    ROIs put their wall on that side; None when there is no fit or no such majority."""
+    fits = walls(readings, names)
+    total = sum(n for _, n in fits)
+    if total <= 0:
+        return None
+    left = sum(n for f, n in fits if f.side > 0) / total
+    if left >= share:
+        return 1.0
+    if 1.0 - left >= share:
+        return -1.0
+    return None
+
+
+def wall_bearing(readings: Readings, side: float) -> float | None:
+    """The vanishing bearing (rad, left positive) of the wall on ``side``: the
+    count-weighted median over the ROIs whose fit puts their wall there."""
+    fits = [(f.bearing, n) for f, n in walls(readings) if f.side == side]
+    if not fits:
+        return None
+    fits.sort()
+    half, acc = sum(n for _, n in fits) / 2.0, 0
+    for bearing, n in fits:
+        acc += n
+        if acc >= half:
+            return bearing
+    return fits[-1][0]
