@@ -4,7 +4,9 @@ decision is found and judged against the world's corner."""
 
 from __future__ import annotations
 
+import csv
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -27,9 +29,29 @@ def l_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+@pytest.fixture(scope="module")
+def l_run_unfitted(l_run: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The same run as logged before readings carried plane fits (no wall_* columns).
+    Swapping the classifier's side lists mirrors its choices only there: the fits
+    carry the walls' true sides, which no list swaps."""
+    out = tmp_path_factory.mktemp("unfitted") / "run"
+    shutil.copytree(l_run, out)
+    with (l_run / "frames.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    keep = [c for c in rows[0] if not c.startswith("wall_")]
+    assert len(keep) < len(rows[0])  # the fits were logged
+    with (out / "frames.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, keep, extrasaction="ignore", lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+    return out
+
+
 @pytest.mark.sim
 @pytest.mark.slow
-def test_resupervise_unchanged_reproduces_the_log_and_finds_a_changed_turn(l_run: Path) -> None:
+def test_resupervise_unchanged_reproduces_the_log_and_finds_a_changed_turn(
+    l_run: Path, l_run_unfitted: Path
+) -> None:
     same = resupervise(l_run, ["supervisor.classify.turn_tau_s=4.0"])  # navigate.yaml's value
     assert same.faithful_until is None  # the unicycle's decisions, frame for frame
     assert same.first_change is None
@@ -37,7 +59,7 @@ def test_resupervise_unchanged_reproduces_the_log_and_finds_a_changed_turn(l_run
 
     # the classifier's sides swapped: its direction choices mirror, the first
     # committed turn goes the other way
-    flipped = resupervise(l_run, SWAPPED)
+    flipped = resupervise(l_run_unfitted, SWAPPED)
     assert flipped.first_change is not None
     before, after = flipped.first_change
     assert before.t == after.t and before.u * after.u < 0
@@ -47,9 +69,10 @@ def test_resupervise_unchanged_reproduces_the_log_and_finds_a_changed_turn(l_run
 @pytest.mark.sim
 @pytest.mark.slow
 def test_resupervise_command_reports_and_rejects(
-    l_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    l_run: Path, l_run_unfitted: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["resupervise", str(l_run), "--set", SWAPPED[0], "--set", SWAPPED[1]]) == 0
+    argv = ["resupervise", str(l_run_unfitted), "--set", SWAPPED[0], "--set", SWAPPED[1]]
+    assert main(argv) == 0
     out = capsys.readouterr().out
     assert "committed turn: corner's way -> wrong way" in out
     assert "1 runs: 1 with a changed decision" in out
