@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from tauframe.config.settings import Classify
 from tauframe.core.types import Readings, RoiReading
 from tauframe.core.wallfit import combine as combine_walls
-from tauframe.core.wallfit import wall_bearing, wall_side
+from tauframe.core.wallfit import crossing, one_wall, wall_side
 
 
 def usable(readings: Readings, name: str | None) -> float | None:
@@ -215,30 +215,6 @@ def classify(
     return "wall_left" if has_left else "wall_right"
 
 
-def one_wall(readings: Readings, cfg: Classify) -> float | None:
-    """Both sides read, but one side's ROIs see the other side's wall across the image
-    centre (their plane fits put it there, ``crossing``): that wall's side, else None.
-    Why: yawed at a wall, its near part fills the outer ROI and its far part shows in
-    the other side's inner ROI, and "both sides read" made it a corridor whose
-    balancing law, with no pair complete, drove straight into it (single wall left,
-    realistic, 3.0 m, 0.9 m / 0.3 rad off, seed 6105: both fits on the left wall)."""
-    lw, rw = wall_side(readings, cfg.left or []), wall_side(readings, cfg.right or [])
-    if rw == 1.0 and lw != -1.0 and crossing(readings, 1.0):
-        return 1.0
-    if lw == -1.0 and rw != 1.0 and crossing(readings, -1.0):
-        return -1.0
-    return None
-
-
-def crossing(readings: Readings, side: float) -> bool:
-    """Whether the wall fitted on ``side`` is seen across the image centre: then it
-    converges and vanishes on the other side, at least ``CROSSING_RAD`` from the
-    heading (a wall can show on the far side of the centre only so; a fit that puts
-    the wall across without that is a noisy sign)."""
-    bearing = wall_bearing(readings, side)
-    return bearing is not None and -side * bearing >= CROSSING_RAD
-
-
 def open_side(
     readings: Readings, cfg: Classify, history: History | None, prefer: str = "left"
 ) -> float:
@@ -357,8 +333,6 @@ OUTER_MARGIN = 0.05
 #: open_side: without a mirrored pair, one side's nearest reading this many times the
 #: other's is the closed side
 NEARER = 1.5
-#: classify: a wall fitted across the image centre vanishes at least this far the other way
-CROSSING_RAD = 0.1
 
 
 def free_distance(readings: Readings, cfg: Classify, speed: float, ahead: bool = False) -> float:

@@ -26,6 +26,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from tauframe.config.settings import Classify
 from tauframe.core.types import FloatArray, Readings, WallFit
 
 #: the fewest features, and the narrowest spread of normalised x, that fix a line
@@ -37,6 +38,8 @@ MIN_T = 3.0
 ITERATIONS = 4
 #: a fit whose vanishing bearing is farther than this is a wall ahead, not one to follow
 MAX_BEARING = 1.0
+#: a wall fitted across the image centre vanishes at least this far the other way
+CROSSING_RAD = 0.1
 
 
 def fit_wall(xn: FloatArray, tau: FloatArray, huber_k: float = 1.345) -> WallFit | None:
@@ -124,3 +127,27 @@ def wall_bearing(readings: Readings, side: float) -> float | None:
         if acc >= half:
             return bearing
     return fits[-1][0]
+
+
+def one_wall(readings: Readings, cfg: Classify) -> float | None:
+    """Both sides read, but one side's ROIs see the other side's wall across the image
+    centre (their plane fits put it there, ``crossing``): that wall's side, else None.
+    Why: yawed at a wall, its near part fills the outer ROI and its far part shows in
+    the other side's inner ROI, and "both sides read" made it a corridor whose
+    balancing law, with no pair complete, drove straight into it (single wall left,
+    realistic, 3.0 m, 0.9 m / 0.3 rad off, seed 6105: both fits on the left wall)."""
+    lw, rw = wall_side(readings, cfg.left or []), wall_side(readings, cfg.right or [])
+    if rw == 1.0 and lw != -1.0 and crossing(readings, 1.0):
+        return 1.0
+    if lw == -1.0 and rw != 1.0 and crossing(readings, -1.0):
+        return -1.0
+    return None
+
+
+def crossing(readings: Readings, side: float) -> bool:
+    """Whether the wall fitted on ``side`` is seen across the image centre: then it
+    converges and vanishes on the other side, at least ``CROSSING_RAD`` from the
+    heading (a wall can show on the far side of the centre only so; a fit that puts
+    the wall across without that is a noisy sign)."""
+    bearing = wall_bearing(readings, side)
+    return bearing is not None and -side * bearing >= CROSSING_RAD
