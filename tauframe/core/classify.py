@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from tauframe.config.settings import Classify
 from tauframe.core.types import Readings, RoiReading
 from tauframe.core.wallfit import combine as combine_walls
-from tauframe.core.wallfit import crossing, one_wall, wall_side
+from tauframe.core.wallfit import fitted_side, one_wall, wall_side
 
 
 def usable(readings: Readings, name: str | None) -> float | None:
@@ -208,9 +208,10 @@ def classify(
         return "wall_left" if across > 0 else "wall_right"
     # the wall's side by its plane fit, not by the ROIs it falls in: yawed at a wall,
     # its far part shows across the image centre (tauframe.core.wallfit)
-    seen_side = 1.0 if has_left else -1.0
-    side = wall_side(readings, (cfg.left if has_left else cfg.right) or [])
-    if side is not None and (side == seen_side or crossing(readings, side)):
+    side = fitted_side(
+        readings, 1.0 if has_left else -1.0, (cfg.left if has_left else cfg.right) or []
+    )
+    if side is not None:
         return "wall_left" if side > 0 else "wall_right"
     return "wall_left" if has_left else "wall_right"
 
@@ -254,8 +255,8 @@ def open_side(
         return 1.0 if "left" in gone else -1.0
     has_left, has_right = seen(readings, cfg.left), seen(readings, cfg.right)
     if has_left != has_right:
-        wall, seen_side = wall_side(readings), 1.0 if has_left else -1.0
-        if wall is not None and (wall == seen_side or crossing(readings, wall)):
+        wall = fitted_side(readings, 1.0 if has_left else -1.0)
+        if wall is not None:
             return -wall  # away from the seen wall, on its side by its plane fit
         names = (cfg.left if has_left else cfg.right) or []
         taus = [v for n in names if (v := usable(readings, n)) is not None]

@@ -34,7 +34,7 @@ MIN_FEATURES = 5
 MIN_SPREAD = 0.05
 #: the slope must be this many standard errors from zero
 MIN_T = 3.0
-#: Huber reweightings after the least-squares start (half the time of 8; the tests pass with either)
+#: Huber reweightings after the least-squares start (4 took half the time of 8)
 ITERATIONS = 4
 #: a fit whose vanishing bearing is farther than this is a wall ahead, not one to follow
 MAX_BEARING = 1.0
@@ -67,10 +67,10 @@ def fit_wall(xn: FloatArray, tau: FloatArray, huber_k: float = 1.345) -> WallFit
         w = np.minimum(1.0, huber_k * sigma / np.maximum(e, 1e-12))
     if not (math.isfinite(a) and math.isfinite(b)):
         return None
-    # the slope's standard error: a sign no surer than MIN_T of it is noise (a sparse
-    # wall's features bunched on one poster; a region about the vanishing point,
-    # where 1/tau is near zero everywhere)
-    # (the residuals' robust spread, so a few gross outliers do not hide the slope)
+    # the slope's standard error, from the residuals' robust spread (a few gross
+    # outliers must not hide the slope): a sign no surer than MIN_T of it is noise (a
+    # sparse wall's features bunched on one poster; a region about the vanishing
+    # point, where 1/tau is near zero everywhere)
     sigma = 1.4826 * float(np.median(np.abs(inv - a - b * xn)))
     spread = float(((xn - xn.mean()) ** 2).sum())
     if spread <= 0.0 or abs(b) < MIN_T * sigma / math.sqrt(spread):
@@ -137,11 +137,22 @@ def one_wall(readings: Readings, cfg: Classify) -> float | None:
     balancing law, with no pair complete, drove straight into it (single wall left,
     realistic, 3.0 m, 0.9 m / 0.3 rad off, seed 6105: both fits on the left wall)."""
     lw, rw = wall_side(readings, cfg.left or []), wall_side(readings, cfg.right or [])
-    if rw == 1.0 and lw != -1.0 and crossing(readings, 1.0):
+    if lw != -1.0 and fitted_side(readings, -1.0, cfg.right or []) == 1.0:
         return 1.0
-    if lw == -1.0 and rw != 1.0 and crossing(readings, -1.0):
+    if rw != 1.0 and fitted_side(readings, 1.0, cfg.left or []) == -1.0:
         return -1.0
     return None
+
+
+def fitted_side(
+    readings: Readings, seen_side: float, names: Iterable[str] | None = None
+) -> float | None:
+    """The side the fits of ``names`` put their wall on, where a view of ``seen_side``
+    can show it: that side itself, or the other one ``crossing``; else None."""
+    side = wall_side(readings, names)
+    if side is None or (side != seen_side and not crossing(readings, side)):
+        return None
+    return side
 
 
 def crossing(readings: Readings, side: float) -> bool:
