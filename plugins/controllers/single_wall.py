@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from tauframe.core.supervisor import usable
 from tauframe.core.types import Command, ControlState, Readings
-from tauframe.core.wallfit import wall_bearing
+from tauframe.core.wallfit import parallel_tau, wall_bearing
 from tauframe.extend.hookspecs import Register, hookimpl
 
 from .tau_balancing import saturate
@@ -49,6 +49,12 @@ class SingleWallConfig(BaseModel):
         ge=0.0,
         description="rad/s per rad of the wall's vanishing bearing (its plane fit), added"
         " to u: the law turns parallel to the wall as well as holding its tau; 0: off",
+    )
+    tau_from: Literal["reading", "plane"] = Field(
+        "reading",
+        description="'plane': the ROI's tau as it would read parallel to the wall (its"
+        " plane fit, where it has one on the law's side), so the set point is a distance"
+        " and not part heading; 'reading': the ROI's value as read",
     )
     fallback_ratio: float = Field(
         2.26,
@@ -87,11 +93,24 @@ class SingleWall:
         (the wall's far part across a yawed view, 10-140 s) turns the robot towards
         that side, which is away from a near, unseen wall on the other."""
         c = self.config
-        tau = usable(readings, c.roi)
+        tau = self._level(readings, c.roi)
         if tau is None and c.fallback is not None:
-            inner = usable(readings, c.fallback)
+            inner = self._level(readings, c.fallback)
             tau = None if inner is None else inner / c.fallback_ratio
         return tau
+
+    def _level(self, readings: Readings, name: str) -> float | None:
+        """``name``'s tau; with ``tau_from: plane``, heading-free where its plane fit
+        is of the law's wall (a fit of the other side's wall seen across the image
+        centre, or none, leaves the value as read)."""
+        tau = usable(readings, name)
+        if tau is None or self.config.tau_from != "plane":
+            return tau
+        wall = readings[name].wall
+        if wall is None or wall.side != self.sign:
+            return tau
+        par = parallel_tau(wall, tau)
+        return tau if par is None else par
 
     def command(self, readings: Readings, state: ControlState) -> Command:
         tau = self.tau(readings)

@@ -139,7 +139,8 @@ def _closed_form(
     if getattr(ctrl, "name", "") == "single_wall" and getattr(ctrl, "c", None) is not None:
         cfg = ctrl.config
         align = float(getattr(cfg, "align_k", 0.0))
-        return list(theory.single_wall_eigenvalues(cfg.k, ctrl.c, angles[cfg.roi][0], align))
+        free = getattr(cfg, "tau_from", "reading") == "plane"
+        return list(theory.single_wall_eigenvalues(cfg.k, ctrl.c, angles[cfg.roi][0], align, free))
     return None
 
 

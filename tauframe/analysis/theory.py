@@ -184,24 +184,34 @@ def single_wall_rest(c: float, alpha: float, half_width: float, v: float, side: 
 
 
 def single_wall_jacobian(
-    k: float, c: float, alpha: float, v: float, align_k: float = 0.0
+    k: float,
+    c: float,
+    alpha: float,
+    v: float,
+    align_k: float = 0.0,
+    heading_free: bool = False,
 ) -> FloatArray:
     """J = [[0, v], [-k f / v, -k f c - align_k]] with f = cot|alpha|, at the rest
-    point, either side (the sign of the law mirrors the sign of the wall)."""
+    point, either side (the sign of the law mirrors the sign of the wall). With
+    ``heading_free`` (``tau_from: plane``) the tau term sees the distance only, and its
+    k f c share of the damping goes."""
     f = cot(alpha)
-    return np.array([[0.0, v], [-k * f / v, -k * f * c - align_k]])
+    damping = (0.0 if heading_free else k * f * c) + align_k
+    return np.array([[0.0, v], [-k * f / v, -damping]])
 
 
 def single_wall_eigenvalues(
-    k: float, c: float, alpha: float, align_k: float = 0.0
+    k: float, c: float, alpha: float, align_k: float = 0.0, heading_free: bool = False
 ) -> tuple[complex, complex]:
     """lambda = -k f c / 2 +- sqrt(k f (k f c^2 - 4)) / 2, f = cot|alpha| (the paper's
     form); complex, so the response oscillates, when k < 4 / (f c^2). Independent of
     the speed and the corridor width. ``align_k`` (the law's turn towards the wall's
     vanishing bearing, -theta) adds to the damping: lambda^2 + (k f c + align_k)
-    lambda + k f."""
+    lambda + k f. ``heading_free`` (the law's tau taken parallel to its wall, from
+    the plane fit): lambda^2 + align_k lambda + k f, the distance held by the tau term
+    and the heading by the bearing term alone."""
     f = cot(alpha)
-    return _quadratic_roots(k * f * c + align_k, k * f)
+    return _quadratic_roots((0.0 if heading_free else k * f * c) + align_k, k * f)
 
 
 def _quadratic_roots(b: float, c: float) -> tuple[complex, complex]:

@@ -216,6 +216,23 @@ def classify(
     return "wall_left" if has_left else "wall_right"
 
 
+def one_outer_empty(readings: Readings, pairs: list[tuple[str, str]]) -> float | None:
+    """+1 / -1 when the inner mirrored pairs all read and of the outermost pair only
+    the other side does: that side's wall has ended within view. Weak evidence (a
+    sparse wall leaves a ROI empty), but better than the taus' last tie-break: at an
+    S's second corner, the inner pair 0.2 % apart chose left with ``fr`` empty for 3 s
+    (skid-steer, bernoulli, seed 6104: the robot turned 270 degrees and ran out of
+    time)."""
+    if len(pairs) < 2:
+        return None
+    if any(usable(readings, a) is None or usable(readings, b) is None for a, b in pairs[:-1]):
+        return None
+    lo, ro = (usable(readings, n) for n in pairs[-1])
+    if (lo is None) == (ro is None):
+        return None
+    return 1.0 if lo is None else -1.0
+
+
 def open_side(
     readings: Readings, cfg: Classify, history: History | None, prefer: str = "left"
 ) -> float:
@@ -226,7 +243,8 @@ def open_side(
     taus: the side that is farther away); a side that emptied since the last decision
     (its wall ended); a side with no reading while the other has one (nothing close
     there); a side whose nearest reading is ``NEARER`` times nearer than the other's
-    (its wall is there); ``prefer``. A missing reading alone is weak evidence of an
+    (its wall is there); an outer ROI empty with every inner pair reading
+    (``one_outer_empty``); ``prefer``. A missing reading alone is weak evidence of an
     opening — on a sparse wall a ROI is often empty next to a wall — so it comes after
     the taus.
 
@@ -273,6 +291,9 @@ def open_side(
         near_r = min(v for n in cfg.right or [] if (v := usable(readings, n)) is not None)
         if max(near_l, near_r) >= NEARER * min(near_l, near_r):
             return 1.0 if near_l > near_r else -1.0
+        side = one_outer_empty(readings, pairs)
+        if side is not None:
+            return side
     if total > 0.0 and score != 0.0:
         return 1.0 if score > 0 else -1.0
     return 1.0 if prefer == "left" else -1.0

@@ -193,6 +193,10 @@ class Supervisor:
                     self.blind.came_along = (
                         self.blind.course if self.blind.course is not None else h
                     )
+                    # the turn from this decision on, whatever this window's class: an
+                    # approach ends where the slowed view often reads "corridor", and
+                    # its law drove one act phase the wrong way (L 135 left: u -0.64)
+                    return env if env == "blind" else "turn"
             return env
         turned = m.turned(h)
         if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):

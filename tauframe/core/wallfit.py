@@ -78,6 +78,31 @@ def fit_wall(xn: FloatArray, tau: FloatArray, huber_k: float = 1.345) -> WallFit
     return WallFit(a, b)
 
 
+#: a heading-free tau more than this many times the measured one (or less than its
+#: inverse) means the fit and the region's value disagree: the value is kept
+MAX_PARALLEL_RATIO = 3.0
+
+
+def parallel_tau(fit: WallFit, tau: float) -> float | None:
+    """The tau a region reading ``tau`` off the wall ``fit`` would read at the same
+    image position if the robot ran parallel to that wall: 1 / (|(a, b)| |x|), with x
+    where the fitted line gives the region's value, x = (1/tau - a) / b. Why: a
+    region's tau mixes the wall's distance with the heading (yawed at the wall it
+    reads the near part, so a set point taken then is held later as a distance too
+    close); |(a, b)| = v / d is the distance alone. For the wall parallel (a = 0) it
+    is ``tau`` itself. None where the fit and the value disagree (the value is off
+    the line by more than ``MAX_PARALLEL_RATIO``, or sits at the vanishing point)."""
+    if not (math.isfinite(tau) and tau > 0.0) or fit.b == 0.0:
+        return None
+    x = abs((1.0 / tau - fit.a) / fit.b)
+    if x <= 0.0:
+        return None
+    par = 1.0 / (math.hypot(fit.a, fit.b) * x)
+    if not MAX_PARALLEL_RATIO**-1 <= par / tau <= MAX_PARALLEL_RATIO:
+        return None
+    return par
+
+
 def combine(fits: Sequence[WallFit]) -> WallFit | None:
     """The window's fit: the median of each coefficient over the frames that had one."""
     if not fits:

@@ -25,6 +25,8 @@ controllers:
   wall: {type: single_wall, roi: fl, side: left, k: 0.5, c: 1.0, v: 0.5}
   wall_auto: {type: single_wall, roi: fr, side: right, k: 3.0, c: auto, v: 0.5}
   wall_align: {type: single_wall, roi: fl, side: left, k: 0.5, c: 1.0, v: 0.5, align_k: 2.0}
+  wall_plane: {type: single_wall, roi: fl, side: left, k: 0.5, c: 1.0, v: 0.5, align_k: 2.0,
+               tau_from: plane}
   corner: {type: turn}
   diff: {type: tau_difference}
 supervisor:
@@ -120,6 +122,23 @@ def test_analyze_single_wall_align_damps_as_the_closed_form(
     assert rep["controllers"]["wall"]["oscillatory"] is True
     assert rep["controllers"]["wall_align"]["oscillatory"] is False
     assert max(z.real for z in plain) < max(z.real for z in got) < 0.0
+
+
+def test_analyze_single_wall_plane_tau_drops_the_heading_from_the_tau_term(
+    config: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # tau_from: plane reads the tau parallel to the fitted wall: through the law, the
+    # linearisation must match lambda^2 + align_k lambda + k f (no k f c damping)
+    rep = analyze(capsys, str(config), "--half-width", "0.8")
+    got = as_complex(rep["controllers"]["wall_plane"]["eigenvalues"])
+    want = theory.single_wall_eigenvalues(0.5, 1.0, A_FL, align_k=2.0, heading_free=True)
+    assert got == pytest.approx(list(want), rel=1e-4)
+    # k f = 0.5 cot(27.7 deg) ~ 0.95 < (align_k / 2)^2 = 1: overdamped, and its slow
+    # (distance) mode is faster than the reading law's (-0.78 against -0.37 1/s): there
+    # the tau term's heading share over-damps the distance
+    assert rep["controllers"]["wall_plane"]["oscillatory"] is False
+    align = as_complex(rep["controllers"]["wall_align"]["eigenvalues"])
+    assert max(z.real for z in got) < 1.5 * max(z.real for z in align) < 0.0
 
 
 def test_analyze_camera_options_and_set(config: Path, capsys: pytest.CaptureFixture[str]) -> None:

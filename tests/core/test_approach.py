@@ -95,3 +95,17 @@ def test_approach_step_is_cancelled_by_room_ahead_not_the_class() -> None:
     assert a.step(2.6, "turn", FAR, cfg, 1.0) == "approach"  # not in a row
     assert a.step(3.25, "corridor", far_away, cfg, 1.0) == "approach"
     assert a.step(3.9, "corridor", far_away, cfg, 1.0) == "cancel" and not a.active
+
+
+def test_approach_ending_on_a_corridor_window_turns_on_that_decision() -> None:
+    # slowed for the approach, the corner reads "corridor" when it is near: the
+    # decision that starts the turn must turn (the committed direction, right here),
+    # not drive an act phase on the corridor law, which here steers left
+    near_corridor = rd(2.3, 3.2, None, 2.8, 2.0)  # 1.4 m ahead at 0.5 m/s
+    sup = supervisor(commit={"approach_m": 1.5, "approach_speed": 0.5})
+    parts = [(CORRIDOR, 1.3), (FAR, 0.65), (FAR_SLOW, 0.65), (near_corridor, 1.3)]
+    frames = drive(sup, parts, Body(0.0))
+    after = acts(frames, 2.6, 3.9)
+    assert after, "no act phase after the approach"
+    assert after[0].env == "turn"
+    assert after[0].command.u <= -0.5  # min_u (default), towards the chosen side (right)

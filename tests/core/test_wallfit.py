@@ -10,7 +10,7 @@ import pytest
 from tauframe.config.settings import Classify
 from tauframe.core.classify import classify, open_side
 from tauframe.core.types import RoiReading, WallFit
-from tauframe.core.wallfit import fit_wall, wall_bearing, wall_side
+from tauframe.core.wallfit import fit_wall, parallel_tau, wall_bearing, wall_side
 
 CFG = Classify(left=["fl", "l"], right=["fr", "r"], centre="c")
 
@@ -45,6 +45,32 @@ def test_wallfit_parallel_wall_on_the_right_vanishes_ahead() -> None:
     assert fit.side == -1.0
     assert fit.bearing == pytest.approx(0.0, abs=1e-6)
     assert fit.distance(1.0) == pytest.approx(1.5, rel=1e-6)
+
+
+@pytest.mark.parametrize("yaw", [-0.3, 0.0, 0.15, 0.3])
+def test_parallel_tau_is_the_heading_free_distance(yaw: float) -> None:
+    # fl of paper5 (normalised x about -0.71): a left wall 0.8 m away at 1 m/s
+    xn = np.linspace(-0.9, -0.5, 30)
+    tau = wall_taus(xn, yaw=yaw, offset=0.8, speed=1.0)
+    fit = fit_wall(xn, tau)
+    assert fit is not None and fit.side == 1.0
+    value = float(np.median(tau))  # the region's value, at its median x (-0.7)
+    par = parallel_tau(fit, value)
+    assert par == pytest.approx(0.8 / (1.0 * 0.7), rel=1e-3)  # d / (v |x|), any yaw
+    if yaw != 0.0:  # the value itself mixes in the heading: nearer yawed at the wall
+        assert (value < par) is (yaw > 0.0)
+        assert value != pytest.approx(par, rel=0.05)
+
+
+def test_parallel_tau_refuses_a_value_off_the_fitted_line() -> None:
+    fit = WallFit(a=0.0, b=-1.0 / 0.8)  # a parallel left wall, 0.8 m at 1 m/s
+    assert parallel_tau(fit, 1.0) == pytest.approx(1.0)
+    yawed = WallFit(a=0.5, b=-1.0)  # yawed at it: 1/tau = 0.5 straight ahead
+    assert parallel_tau(yawed, 1.0 / 0.5) is None  # a value at x = 0: no position
+    # near the vanishing point parallel it would be ~10 times farther: fit and value
+    # disagree, so no heading-free tau
+    assert parallel_tau(yawed, 1.0 / 0.55) is None
+    assert parallel_tau(fit, -1.0) is None
 
 
 def test_wallfit_needs_features_spread_in_x() -> None:

@@ -41,6 +41,19 @@ def test_open_side_without_a_mirrored_pair_turns_away_from_the_nearer_side() -> 
     assert open_side(rd(None, 3.0, 3.6, None, 4.0), CFG, None, prefer="right") == -1.0
 
 
+def test_open_side_turns_to_an_empty_outer_roi_when_the_taus_tie() -> None:
+    # an S's second corner (skid-steer, bernoulli, seed 6104): a flat view 0.2 % apart,
+    # fr empty (the right wall ended); the tie-break of the taus chose left
+    view = rd(6.574, 6.603, 6.85, 6.572, None)
+    assert pair_sums(view, CFG)[0] > 0  # what decided before: left
+    assert open_side(view, CFG, None) == -1.0
+    assert open_side(rd(None, 6.572, 6.85, 6.603, 6.574), CFG, None) == 1.0
+    # the taus still decide first when they differ
+    assert open_side(rd(7.5, 7.6, 6.85, 6.5, None), CFG, None) == 1.0
+    # an inner pair incomplete: no such evidence (prefer decides the tie below)
+    assert open_side(rd(None, 3.0, 3.6, None, 4.0), CFG, None, prefer="right") == -1.0
+
+
 def test_sharp_corner_turns_towards_the_nearer_side() -> None:
     # a 135 degree L to the left (issue 12, seed 4000): the outer wall comes back on the
     # left, so the left reads nearer; both outer ROIs see near walls

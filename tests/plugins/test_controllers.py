@@ -282,6 +282,37 @@ def test_tau_difference_ignores_sense_calls_and_close_samples() -> None:
     assert cmd.u == pytest.approx((-1.0 - 1.0) / (0.5 * 0.5))
 
 
+@pytest.mark.parametrize(("side", "sign"), [("left", 1.0), ("right", -1.0)])
+def test_single_wall_plane_tau_sets_a_distance_not_a_heading(side: str, sign: float) -> None:
+    from tauframe.core.types import WallFit
+
+    # 0.6 m from the wall at 1 m/s, yawed 0.3 rad at it; the ROI at |x| = 0.7
+    d, yaw, x = 0.6, 0.3, 0.7
+    wall = WallFit(a=math.sin(yaw) / d, b=-sign * math.cos(yaw) / d)
+    value = 1.0 / (wall.a + wall.b * (-sign * x))  # what the ROI reads
+    parallel = d / x
+    law = SingleWall(
+        SingleWallConfig(roi="fl", side=side, c="auto", k=1.0, tau_from="plane", max_u=5.0)
+    )
+    assert law.tau({"fl": RoiReading("fl", value, 40, wall)}) == pytest.approx(parallel)
+    law.command({"fl": RoiReading("fl", value, 40, wall)}, ACT)
+    assert law.c == pytest.approx(parallel)  # the set point is the distance alone
+    # later, parallel at the same distance: the reading law would turn back towards
+    # the wall (its c was the yawed, nearer value); this one holds still
+    flat = WallFit(a=0.0, b=-sign / d)
+    later = ControlState(t=1.0, phase="act", extras={"selected_at": 0.0})
+    assert law.command({"fl": RoiReading("fl", parallel, 40, flat)}, later).u == pytest.approx(
+        0.0, abs=1e-9
+    )
+    reading_law = SingleWall(SingleWallConfig(roi="fl", side=side, c="auto", k=1.0, max_u=5.0))
+    reading_law.command({"fl": RoiReading("fl", value, 40, wall)}, ACT)
+    u = reading_law.command({"fl": RoiReading("fl", parallel, 40, flat)}, later).u
+    assert sign * u > 0.2  # towards the wall
+    # a fit of the other side's wall leaves the value as read
+    other = WallFit(a=wall.a, b=-wall.b)
+    assert law.tau({"fl": RoiReading("fl", value, 40, other)}) == pytest.approx(value)
+
+
 def test_controllers_are_registered(registry: Registry) -> None:
     names = registry.names("controller")
     for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
