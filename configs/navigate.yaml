@@ -79,9 +79,9 @@ controllers:
       - {left: l, right: r, k: 0.1}
   corner: {type: turn, v: 0.5, max_u: 1.0}
   wall_left: {type: single_wall, roi: fl, side: left, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
-              fallback: l, align_k: 2.0, tau_from: plane}
+              fallback: l, align_k: 2.0}
   wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, c_min: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
-               fallback: r, align_k: 2.0, tau_from: plane}
+               fallback: r, align_k: 2.0}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5,
