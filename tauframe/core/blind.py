@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.classify import open_side
+from tauframe.core.direction import open_side
 from tauframe.core.manoeuvre import Recovery
 from tauframe.core.types import Command, Readings
 

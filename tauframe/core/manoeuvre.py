@@ -17,7 +17,8 @@ import math
 from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.classify import History, inner, open_side, pair_sums, sharp_corner, usable
+from tauframe.core.classify import History, inner, usable
+from tauframe.core.direction import open_side, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
 
 

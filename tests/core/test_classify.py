@@ -18,10 +18,10 @@ from tauframe.core.classify import (
     flat,
     free_distance,
     jumped,
-    open_side,
     rose,
     uniform,
 )
+from tauframe.core.direction import open_side
 from tauframe.core.types import RoiReading
 
 NAMES = ("fl", "l", "c", "r", "fr")

@@ -10,7 +10,8 @@ from core.test_manoeuvre import CORRIDOR, SIDES, rd, supervisor
 from pydantic import ValidationError
 
 from tauframe.config.settings import Classify, SupervisorConfig
-from tauframe.core.classify import average_readings, open_side
+from tauframe.core.classify import average_readings
+from tauframe.core.direction import open_side
 from tauframe.core.manoeuvre import Manoeuvre, near, room_ahead
 from tauframe.core.types import Command
 

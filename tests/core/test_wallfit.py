@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from tauframe.config.settings import Classify
-from tauframe.core.classify import classify, open_side
+from tauframe.core.classify import classify
+from tauframe.core.direction import open_side
 from tauframe.core.types import RoiReading, WallFit
 from tauframe.core.wallfit import fit_wall, parallel_tau, wall_bearing, wall_side
 

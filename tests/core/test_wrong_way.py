@@ -11,7 +11,7 @@ from core.test_manoeuvre import BLIND, FPS, SIDES, Body, rd, supervisor
 
 from tauframe.config.settings import Classify, SupervisorConfig
 from tauframe.core.blind import BlindFallback
-from tauframe.core.classify import open_side, pair_sums, sharp_corner
+from tauframe.core.direction import open_side, pair_sums, sharp_corner
 from tauframe.core.manoeuvre import YawResponse, bend
 from tauframe.core.types import Command, Motion
 

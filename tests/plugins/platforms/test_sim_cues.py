@@ -92,7 +92,8 @@ def test_sim_open_side_at_sharp_corners_turns_towards_the_nearer_side(
     side: that side reads nearer, and "towards the larger taus" turned the wrong way
     (41 of 44 decisions at 135 degrees, issue 12). At the first window the supervisor
     would class "turn", the direction is the corner's."""
-    from tauframe.core.classify import classify, open_side, sharp_corner
+    from tauframe.core.classify import classify
+    from tauframe.core.direction import open_side, sharp_corner
 
     cfg, views = windows(registry, tmp_path, ["platform.world.kind=L", *sets], 11.0)
     first = next(r for _, r, _ in views if classify(r, cfg) == "turn")

@@ -1,0 +1,156 @@
+"""Which way to turn at a corner: ``open_side`` and the cues it reads.
+
+The direction is chosen once per manoeuvre, from the readings of the window that
+classified the turn (:mod:`tauframe.core.manoeuvre`). It is apart from the
+classifier because it answers a different question with different evidence: not
+whether the way ahead is closing, but where it opens (docs/control.md, "Choosing
+the direction").
+"""
+
+from __future__ import annotations
+
+from tauframe.config.settings import Classify
+from tauframe.core.classify import History, emptied, seen, usable
+from tauframe.core.types import Readings
+from tauframe.core.wallfit import fitted_side
+
+
+def one_outer_empty(readings: Readings, pairs: list[tuple[str, str]]) -> float | None:
+    """+1 / -1 when the inner mirrored pairs all read and of the outermost pair only
+    the other side does: that side's wall has ended within view. Weak evidence (a
+    sparse wall leaves a ROI empty), but better than the taus' last tie-break: at an
+    S's second corner, the inner pair 0.2 % apart chose left with ``fr`` empty for 3 s
+    (skid-steer, bernoulli, seed 6104: the robot turned 270 degrees and ran out of
+    time)."""
+    if len(pairs) < 2:
+        return None
+    if any(usable(readings, a) is None or usable(readings, b) is None for a, b in pairs[:-1]):
+        return None
+    lo, ro = (usable(readings, n) for n in pairs[-1])
+    if (lo is None) == (ro is None):
+        return None
+    return 1.0 if lo is None else -1.0
+
+
+def open_side(
+    readings: Readings, cfg: Classify, history: History | None, prefer: str = "left"
+) -> float:
+    """Which way to turn, +1 left or -1 right, chosen once per manoeuvre.
+
+    In order: the outermost mirrored pair that both have a reading, if they differ by
+    ``OUTER_MARGIN`` of their sum; the mirrored pairs together (turn towards the larger
+    taus: the side that is farther away); a side that emptied since the last decision
+    (its wall ended); a side with no reading while the other has one (nothing close
+    there); a side whose nearest reading is ``NEARER`` times nearer than the other's
+    (its wall is there); an outer ROI empty with every inner pair reading
+    (``one_outer_empty``); ``prefer``. A missing reading alone is weak evidence of an
+    opening — on a sparse wall a ROI is often empty next to a wall — so it comes after
+    the taus.
+
+    Why the outer pair first: at a corner the inner ROIs look at the wall ahead, which
+    every ROI sees alike, and a heading yawed by a few degrees makes the side it is
+    yawed towards read a few per cent farther — the pair sum then follows the yaw, not
+    the opening (issue 12: U and L corners turned the wrong way on a 3 % difference of
+    the inner pair). The outer ROIs see the closed side's wall and, on the open side,
+    through the opening: 1.4 x apart at the turn threshold in a 3.85 m L.
+    """
+    sharp = sharp_corner(readings, cfg)
+    if sharp is not None:
+        return sharp
+    pairs = list(zip(cfg.left or [], cfg.right or [], strict=False))
+    for ln, rn in reversed(pairs):  # the outermost pair that both read
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is not None and rv is not None:
+            if abs(lv - rv) >= OUTER_MARGIN * (lv + rv):
+                return 1.0 if lv > rv else -1.0
+            break
+    score, total = pair_sums(readings, cfg)
+    if total > 0.0 and abs(score) >= 0.02 * total:
+        return 1.0 if score > 0 else -1.0
+    gone = emptied(readings, cfg, history) if cfg.empty is not None else set()
+    if len(gone) == 1:
+        return 1.0 if "left" in gone else -1.0
+    has_left, has_right = seen(readings, cfg.left), seen(readings, cfg.right)
+    if has_left != has_right:
+        wall = fitted_side(readings, 1.0 if has_left else -1.0)
+        if wall is not None:
+            return -wall  # away from the seen wall, on its side by its plane fit
+        names = (cfg.left if has_left else cfg.right) or []
+        taus = [v for n in names if (v := usable(readings, n)) is not None]
+        centre = usable(readings, cfg.centre)
+        if centre is not None and taus and min(taus) >= SEEN_FARTHER * centre:
+            # the seen side reads farther than what is ahead: the heading points at a
+            # near surface that recedes towards that side (a robot yawed at a wall whose
+            # texture shows nothing); along a corridor or into an L the sides always read
+            # nearer than the centre, so the empty side is the opening only then
+            return 1.0 if has_left else -1.0
+        return -1.0 if has_left else 1.0
+    if has_left and has_right:  # both read, but not in a mirrored pair
+        near_l = min(v for n in cfg.left or [] if (v := usable(readings, n)) is not None)
+        near_r = min(v for n in cfg.right or [] if (v := usable(readings, n)) is not None)
+        if max(near_l, near_r) >= NEARER * min(near_l, near_r):
+            return 1.0 if near_l > near_r else -1.0
+        side = one_outer_empty(readings, pairs)
+        if side is not None:
+            return side
+    if total > 0.0 and score != 0.0:
+        return 1.0 if score > 0 else -1.0
+    return 1.0 if prefer == "left" else -1.0
+
+
+def sharp_corner(readings: Readings, cfg: Classify) -> float | None:
+    """+1 (left) or -1 (right) when the readings show a corner sharper than 90 degrees,
+    turning towards the side that reads nearer; None otherwise.
+
+    Why: past 90 degrees the corner's outer wall comes back towards the robot on the
+    open side, so that side reads *nearer*, and the rules that turn towards the larger
+    taus turn the wrong way. Measured on issue 12's 135 degree corners, "towards the
+    larger taus" was wrong in 41 of 44 decisions (right in 396 of 463 at 90 degrees).
+    The signature (all from one window, every ROI needed): the wall ahead slopes
+    steadily from one side to the other (inner ROIs ``SHARP_SLOPE`` x apart, the centre
+    between them), and both outer ROIs see near surfaces — no opening in view at
+    either side (the far side's outer at most ``SHARP_OUTER`` x the near side's: at a
+    90 degree corner the open side's outer ROI looks through the opening, 2.4-4 x) —
+    with the far inner ROI at most ``SHARP_AHEAD`` x the centre (a 45 degree corner's
+    inner ROI looks down the new leg: 1.6 x)."""
+    left, right = cfg.left or [], cfg.right or []
+    if len(left) < 2 or len(right) < 2:
+        return None  # one ROI a side: no inner/outer shape to read
+    v = [usable(readings, n) for n in (left[-1], left[0], cfg.centre, right[0], right[-1])]
+    if any(x is None for x in v):
+        return None
+    left_o, left_i, c, right_i, right_o = (float(x) for x in v)  # type: ignore[arg-type]
+    left_near = left_i < right_i
+    near_far = ((left_o, left_i), (right_o, right_i))
+    (no, ni), (fo, fi) = near_far if left_near else near_far[::-1]
+    shape = no < ni and fo < fi and ni < c < fi * 1.05
+    if not shape or fi < SHARP_SLOPE * ni or fo > SHARP_OUTER * no or fi > SHARP_AHEAD * c:
+        return None
+    return 1.0 if left_near else -1.0
+
+
+def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
+    """sum(left - right) and sum(left + right) over the mirrored pairs that both have a
+    tau: the first positive, more room on the left."""
+    score = total = 0.0
+    for ln, rn in zip(cfg.left or [], cfg.right or [], strict=False):
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is not None and rv is not None:
+            score, total = score + lv - rv, total + lv + rv
+    return score, total
+
+
+#: sharp_corner: the far inner ROI at least this many times the near one (a sloping wall)
+SHARP_SLOPE = 1.3
+#: sharp_corner: the far outer ROI at most this many times the near one (no opening seen)
+SHARP_OUTER = 2.0
+#: sharp_corner: the far inner ROI at most this many times the centre
+SHARP_AHEAD = 1.5
+#: open_side: the seen side reads at least this many times the centre's tau
+SEEN_FARTHER = 1.5
+#: open_side: the outermost pair decides when it differs by this fraction of its sum
+#: (1.1 x); a frontal wall seen by both outer ROIs reads this far apart at about 4 degrees of yaw
+OUTER_MARGIN = 0.05
+#: open_side: without a mirrored pair, one side's nearest reading this many times the
+#: other's is the closed side
+NEARER = 1.5
