@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from tauframe.core.supervisor import usable
 from tauframe.core.types import Command, ControlState, Readings
-from tauframe.core.wallfit import parallel_tau, wall_bearing
+from tauframe.core.wallfit import level, wall_bearing
 from tauframe.extend.hookspecs import Register, hookimpl
 
 from .tau_balancing import saturate
@@ -101,16 +101,10 @@ class SingleWall:
 
     def _level(self, readings: Readings, name: str) -> float | None:
         """``name``'s tau; with ``tau_from: plane``, heading-free where its plane fit
-        is of the law's wall (a fit of the other side's wall seen across the image
-        centre, or none, leaves the value as read)."""
-        tau = usable(readings, name)
-        if tau is None or self.config.tau_from != "plane":
-            return tau
-        wall = readings[name].wall
-        if wall is None or wall.side != self.sign:
-            return tau
-        par = parallel_tau(wall, tau)
-        return tau if par is None else par
+        is of the law's wall (``wallfit.level``)."""
+        if self.config.tau_from != "plane":
+            return usable(readings, name)
+        return level(readings, name, self.sign)
 
     def command(self, readings: Readings, state: ControlState) -> Command:
         tau = self.tau(readings)

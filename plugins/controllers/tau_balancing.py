@@ -9,18 +9,25 @@ read as "the wall is here" and steer hard towards the other side.
 The paper's law u = kf (tau_fl - tau_fr) + km (tau_l - tau_r) is the default, written
 ``kf``/``km`` with the ROI names in ``far``/``mid``; ``pairs`` replaces all four for
 any other layout (two ROIs, four, six, ...).
+
+``tau_from: plane`` and ``align_k`` split the law's two jobs (docs/control.md): a
+ROI's tau mixes the wall's distance with the heading, so the pairs hold both at once,
+and the distance's mode is the slow one (4.8 s in navigate.yaml's corridor); with the
+taus taken parallel to their walls the pairs see the offset only, and the walls'
+vanishing bearing turns the robot parallel to them.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from tauframe.core.supervisor import usable
 from tauframe.core.types import Command, ControlState, Readings
+from tauframe.core.wallfit import heading_error, level
 from tauframe.extend.hookspecs import Register, hookimpl
 
 
@@ -34,10 +41,15 @@ class Pair(BaseModel):
     k: float
 
 
-def pair_sum(pairs: Sequence[Pair], readings: Readings) -> float:
+def pair_sum(pairs: Sequence[Pair], readings: Readings, plane: bool = False) -> float:
+    """The law's sum; ``plane``: each ROI's tau with the heading taken out where its
+    plane fit is of its own side's wall (``wallfit.level``)."""
     u = 0.0
     for pair in pairs:
-        left, right = usable(readings, pair.left), usable(readings, pair.right)
+        if plane:
+            left, right = level(readings, pair.left, 1.0), level(readings, pair.right, -1.0)
+        else:
+            left, right = usable(readings, pair.left), usable(readings, pair.right)
         if left is not None and right is not None:
             u += pair.k * (left - right)
     return u
@@ -66,6 +78,17 @@ class TauBalancingConfig(BaseModel):
     mid: tuple[str, str] | None = Field(None, description="[left, right] inner ROIs; [l, r]")
     pairs: list[Pair] | None = Field(
         None, min_length=1, description="explicit pairs; replaces kf, km, far and mid"
+    )
+    tau_from: Literal["reading", "plane"] = Field(
+        "reading",
+        description="'plane': each ROI's tau as it would read parallel to its wall (its"
+        " plane fit), so the pairs balance distances and not part heading",
+    )
+    align_k: float = Field(
+        0.0,
+        ge=0.0,
+        description="rad/s per rad of the corridor's vanishing bearing (the walls' plane"
+        " fits), added to u; 0: off",
     )
 
     @model_validator(mode="before")
@@ -111,8 +134,13 @@ class TauBalancing:
         return {n for p in self.pairs for n in (p.left, p.right)}
 
     def command(self, readings: Readings, state: ControlState) -> Command:
-        u = saturate(pair_sum(self.pairs, readings), self.config.max_u)
-        return Command(self.config.v, u, self.name, state.phase)
+        c = self.config
+        u = pair_sum(self.pairs, readings, c.tau_from == "plane")
+        if c.align_k > 0.0:
+            bearing = heading_error(readings)
+            if bearing is not None:
+                u += c.align_k * bearing
+        return Command(c.v, saturate(u, c.max_u), self.name, state.phase)
 
 
 @hookimpl

@@ -135,7 +135,10 @@ def _closed_form(
         )
         if mirrored:
             ka = [(p.k, angles[p.left][0]) for p in pairs]
-            return list(theory.pairs_eigenvalues(ka, half_width, v))
+            cfg = ctrl.config
+            align = float(getattr(cfg, "align_k", 0.0))
+            free = getattr(cfg, "tau_from", "reading") == "plane"
+            return list(theory.pairs_eigenvalues(ka, half_width, v, align, free))
     if getattr(ctrl, "name", "") == "single_wall" and getattr(ctrl, "c", None) is not None:
         cfg = ctrl.config
         align = float(getattr(cfg, "align_k", 0.0))

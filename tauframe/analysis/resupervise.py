@@ -221,6 +221,7 @@ def _reading(row: dict[str, str], name: str) -> RoiReading:
     from tauframe.core.types import RoiReading, WallFit
 
     a, b = number(row.get(f"wall_a_{name}")), number(row.get(f"wall_b_{name}"))
-    wall = WallFit(a, b) if a is not None and b is not None else None
+    x = number(row.get(f"wall_x_{name}"))  # absent from logs before it was written
+    wall = WallFit(a, b, math.nan if x is None else x) if a is not None and b is not None else None
     count = int(number(row.get(f"n_{name}")) or 0)
     return RoiReading(name, number(row.get(f"tau_{name}")), count, wall)

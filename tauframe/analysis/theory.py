@@ -135,7 +135,7 @@ def roi_wall(
     if abs(sp) < 1e-12:
         return None
     d = (half_width if sp > 0 else -half_width) - y
-    return WallFit(v * math.sin(theta) / d, -v * math.cos(theta) / d)
+    return WallFit(v * math.sin(theta) / d, -v * math.cos(theta) / d, -math.tan(alpha))
 
 
 def cot(alpha: float) -> float:
@@ -168,13 +168,20 @@ def balancing_eigenvalues(
 
 
 def pairs_eigenvalues(
-    pairs: Sequence[tuple[float, float]], half_width: float, v: float
+    pairs: Sequence[tuple[float, float]],
+    half_width: float,
+    v: float,
+    align_k: float = 0.0,
+    heading_free: bool = False,
 ) -> tuple[complex, complex]:
     """The same for any number of mirrored pairs (k_i, +-alpha_i):
-    B = (2R / v) sum k_i cot^2 a_i, C = 2 sum k_i cot a_i."""
-    big_b = (2.0 * half_width / v) * sum(k * cot(a) ** 2 for k, a in pairs)
+    B = (2R / v) sum k_i cot^2 a_i, C = 2 sum k_i cot a_i. ``align_k`` (the turn
+    towards the walls' vanishing bearing, -theta) adds to B; ``heading_free`` (the
+    taus taken parallel to their walls, ``tau_from: plane``) removes the pairs' share
+    of B, so the offset's mode is no longer the ratio C / B fixed by the geometry."""
+    big_b = 0.0 if heading_free else (2.0 * half_width / v) * sum(k * cot(a) ** 2 for k, a in pairs)
     big_c = 2.0 * sum(k * cot(a) for k, a in pairs)
-    return _quadratic_roots(big_b, big_c)
+    return _quadratic_roots(big_b + align_k, big_c)
 
 
 def single_wall_rest(c: float, alpha: float, half_width: float, v: float, side: str) -> float:

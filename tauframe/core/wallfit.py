@@ -75,7 +75,7 @@ def fit_wall(xn: FloatArray, tau: FloatArray, huber_k: float = 1.345) -> WallFit
     spread = float(((xn - xn.mean()) ** 2).sum())
     if spread <= 0.0 or abs(b) < MIN_T * sigma / math.sqrt(spread):
         return None
-    return WallFit(a, b)
+    return WallFit(a, b, float(np.median(xn)))
 
 
 #: a heading-free tau more than this many times the measured one (or less than its
@@ -86,15 +86,18 @@ MAX_PARALLEL_RATIO = 3.0
 def parallel_tau(fit: WallFit, tau: float) -> float | None:
     """The tau a region reading ``tau`` off the wall ``fit`` would read at the same
     image position if the robot ran parallel to that wall: 1 / (|(a, b)| |x|), with x
-    where the fitted line gives the region's value, x = (1/tau - a) / b. Why: a
-    region's tau mixes the wall's distance with the heading (yawed at the wall it
-    reads the near part, so a set point taken then is held later as a distance too
-    close); |(a, b)| = v / d is the distance alone. For the wall parallel (a = 0) it
-    is ``tau`` itself. None where the fit and the value disagree (the value is off
-    the line by more than ``MAX_PARALLEL_RATIO``, or sits at the vanishing point)."""
+    the fitted features' median position (``fit.x``; where it is not known, where the
+    fitted line gives the region's value, x = (1/tau - a) / b). Why: a region's tau
+    mixes the wall's distance with the heading (yawed at the wall it reads the near
+    part, so a set point taken then is held later as a distance too close);
+    |(a, b)| = v / d is the distance alone, and from every feature, not the median's
+    one (a sparse single wall's outer ROI read 3-27 s along a wall 3.7 s away, seed
+    6104). For the wall parallel (a = 0) it is about ``tau`` itself. None where the
+    fit and the value disagree by more than ``MAX_PARALLEL_RATIO``, or the position
+    is the vanishing point."""
     if not (math.isfinite(tau) and tau > 0.0) or fit.b == 0.0:
         return None
-    x = abs((1.0 / tau - fit.a) / fit.b)
+    x = abs(fit.x) if math.isfinite(fit.x) else abs((1.0 / tau - fit.a) / fit.b)
     if x <= 0.0:
         return None
     par = 1.0 / (math.hypot(fit.a, fit.b) * x)
@@ -107,7 +110,31 @@ def combine(fits: Sequence[WallFit]) -> WallFit | None:
     """The window's fit: the median of each coefficient over the frames that had one."""
     if not fits:
         return None
-    return WallFit(statistics.median(f.a for f in fits), statistics.median(f.b for f in fits))
+    xs = [f.x for f in fits if math.isfinite(f.x)]
+    x = statistics.median(xs) if xs else math.nan
+    return WallFit(statistics.median(f.a for f in fits), statistics.median(f.b for f in fits), x)
+
+
+def level(readings: Readings, name: str, side: float) -> float | None:
+    """``name``'s tau with the heading taken out (``parallel_tau``) where its plane fit
+    is of the wall on ``side`` and one a robot can run along (within ``MAX_BEARING``);
+    else its value as read (a region seeing the other side's wall across the image
+    centre, or the wall ahead, or fitting none). None without a value."""
+    r = readings.get(name)
+    if r is None or r.value is None or not math.isfinite(r.value) or r.value <= 0.0:
+        return None
+    wall = r.wall
+    if wall is None or wall.side != side or abs(wall.bearing) > MAX_BEARING:
+        return float(r.value)
+    par = parallel_tau(wall, float(r.value))
+    return float(r.value) if par is None else par
+
+
+def heading_error(readings: Readings) -> float | None:
+    """The corridor's vanishing bearing (rad, left positive) from both walls' fits: the
+    mean of each side's ``wall_bearing`` that has one."""
+    found = [b for side in (1.0, -1.0) if (b := wall_bearing(readings, side)) is not None]
+    return sum(found) / len(found) if found else None
 
 
 def walls(readings: Readings, names: Iterable[str] | None = None) -> list[tuple[WallFit, int]]:

@@ -183,6 +183,7 @@ class RunLog:
             wall = reading.wall
             row[f"wall_a_{name}"] = _fmt(None if wall is None else wall.a)
             row[f"wall_b_{name}"] = _fmt(None if wall is None else wall.b)
+            row[f"wall_x_{name}"] = _fmt(None if wall is None else wall.x)
         truth = r.frame.truth
         if truth is not None and truth.x is not None:
             row["x"] = _fmt(truth.x, 7)
