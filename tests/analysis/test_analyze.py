@@ -22,6 +22,7 @@ version: 1
 platform: {type: synthetic, width: 640, height: 480, hfov_deg: 70}
 controllers:
   balance: {type: tau_balancing, v: 0.5, kf: 0.3, km: 0.05}
+  balance_plane: {type: tau_balancing, v: 0.5, kf: 0.3, km: 0.05, tau_from: plane, align_k: 3.0}
   wall: {type: single_wall, roi: fl, side: left, k: 0.5, c: 1.0, v: 0.5}
   wall_auto: {type: single_wall, roi: fr, side: right, k: 3.0, c: auto, v: 0.5}
   wall_align: {type: single_wall, roi: fl, side: left, k: 0.5, c: 1.0, v: 0.5, align_k: 2.0}
@@ -139,6 +140,24 @@ def test_analyze_single_wall_plane_tau_drops_the_heading_from_the_tau_term(
     assert rep["controllers"]["wall_plane"]["oscillatory"] is False
     align = as_complex(rep["controllers"]["wall_align"]["eigenvalues"])
     assert max(z.real for z in got) < 1.5 * max(z.real for z in align) < 0.0
+
+
+def test_analyze_balancing_plane_tau_frees_the_offset_mode_from_the_geometry(
+    config: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # through the law on the model's plane fits: lambda^2 + align_k lambda + C, the
+    # pairs' heading share of the damping gone
+    for hw in ("0.8", "2.0"):
+        rep = analyze(capsys, str(config), "--half-width", hw)
+        got = as_complex(rep["controllers"]["balance_plane"]["eigenvalues"])
+        pairs = [(0.3, A_FL), (0.05, A_L)]
+        want = theory.pairs_eigenvalues(pairs, float(hw), 0.5, align_k=3.0, heading_free=True)
+        assert got == pytest.approx(list(want), rel=1e-4)
+        # the same at both widths: the offset's mode no longer slows with the width
+        assert max(z.real for z in got) == pytest.approx(-0.676, abs=0.01)
+    # the law as read, 2 m half-width: its slow mode C / B is about 7 times slower
+    plain = as_complex(rep["controllers"]["balance"]["eigenvalues"])
+    assert max(z.real for z in plain) > 0.2 * max(z.real for z in got)
 
 
 def test_analyze_camera_options_and_set(config: Path, capsys: pytest.CaptureFixture[str]) -> None:

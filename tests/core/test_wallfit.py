@@ -55,7 +55,8 @@ def test_parallel_tau_is_the_heading_free_distance(yaw: float) -> None:
     tau = wall_taus(xn, yaw=yaw, offset=0.8, speed=1.0)
     fit = fit_wall(xn, tau)
     assert fit is not None and fit.side == 1.0
-    value = float(np.median(tau))  # the region's value, at its median x (-0.7)
+    assert fit.x == pytest.approx(-0.7)  # where the region saw the wall
+    value = float(np.median(tau))  # the region's value, at its median x
     par = parallel_tau(fit, value)
     assert par == pytest.approx(0.8 / (1.0 * 0.7), rel=1e-3)  # d / (v |x|), any yaw
     if yaw != 0.0:  # the value itself mixes in the heading: nearer yawed at the wall
@@ -64,6 +65,7 @@ def test_parallel_tau_is_the_heading_free_distance(yaw: float) -> None:
 
 
 def test_parallel_tau_refuses_a_value_off_the_fitted_line() -> None:
+    # without the features' position (an older log), it is where the line gives the value
     fit = WallFit(a=0.0, b=-1.0 / 0.8)  # a parallel left wall, 0.8 m at 1 m/s
     assert parallel_tau(fit, 1.0) == pytest.approx(1.0)
     yawed = WallFit(a=0.5, b=-1.0)  # yawed at it: 1/tau = 0.5 straight ahead
@@ -72,6 +74,10 @@ def test_parallel_tau_refuses_a_value_off_the_fitted_line() -> None:
     # disagree, so no heading-free tau
     assert parallel_tau(yawed, 1.0 / 0.55) is None
     assert parallel_tau(fit, -1.0) is None
+    # with it, the distance comes from the fit alone; a value 3 x off the line is refused
+    placed = WallFit(a=0.0, b=-1.0 / 0.8, x=-0.7)
+    assert parallel_tau(placed, 0.8 / 0.7 * 1.5) == pytest.approx(0.8 / 0.7)
+    assert parallel_tau(placed, 0.8 / 0.7 * 4.0) is None
 
 
 def test_wallfit_needs_features_spread_in_x() -> None:

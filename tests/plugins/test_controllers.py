@@ -313,6 +313,36 @@ def test_single_wall_plane_tau_sets_a_distance_not_a_heading(side: str, sign: fl
     assert law.tau({"fl": RoiReading("fl", value, 40, other)}) == pytest.approx(value)
 
 
+def corridor_view(y: float, theta: float) -> dict[str, RoiReading]:
+    """The model's readings and plane fits of paper-like ROIs, 1.5 m half-width, 1 m/s."""
+    angles = {"fl": 0.62, "l": 0.31, "r": -0.31, "fr": -0.62}
+    out = {}
+    for name, a in angles.items():
+        tau = theory.roi_tau([a], y, theta, 1.5, 1.0)
+        out[name] = RoiReading(name, tau, 40, theory.roi_wall([a], y, theta, 1.5, 1.0))
+    return out
+
+
+def test_tau_balancing_plane_tau_balances_the_offset_not_the_heading() -> None:
+    plane = TauBalancing(TauBalancingConfig(v=1.0, kf=0.2, km=0.2, tau_from="plane", max_u=9.0))
+    plain = TauBalancing(TauBalancingConfig(v=1.0, kf=0.2, km=0.2, max_u=9.0))
+    centred, yawed = corridor_view(0.0, 0.0), corridor_view(0.0, 0.2)
+    assert plane.command(centred, ACT).u == pytest.approx(0.0, abs=1e-9)
+    # centred but yawed left: the plain law's taus see it (turns right); the plane
+    # law's pairs see the centred offset alone
+    assert plain.command(yawed, ACT).u < -0.3
+    assert plane.command(yawed, ACT).u == pytest.approx(0.0, abs=1e-9)
+    # 0.5 m left of centre: away from the left wall, the same with or without a yaw
+    off = plane.command(corridor_view(0.5, 0.0), ACT).u
+    assert off < -0.3
+    assert plane.command(corridor_view(0.5, 0.2), ACT).u == pytest.approx(off, rel=1e-6)
+    # align_k turns it parallel: -align_k x the yaw (the walls vanish 0.2 rad right)
+    align = TauBalancing(
+        TauBalancingConfig(v=1.0, kf=0.2, km=0.2, tau_from="plane", align_k=3.0, max_u=9.0)
+    )
+    assert align.command(yawed, ACT).u == pytest.approx(-3.0 * 0.2, rel=1e-6)
+
+
 def test_controllers_are_registered(registry: Registry) -> None:
     names = registry.names("controller")
     for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
