@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import statistics
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from tauframe.config.settings import Classify
@@ -243,14 +243,18 @@ def average_readings(
     min_fraction: float = 0.0,
     counts: str = "mean",
 ) -> dict[str, RoiReading]:
-    """Per ROI: the mean (or median) of the usable values over the window, None if
+    """Per ROI: the mean (median, or min: the nearest) of the usable values over the window, None if
     fewer than ``min_fraction`` of the window's frames had one (a value seen in one
     frame of six is, on a sparse view, mostly a few noisy tracks near the focus of
     expansion), and the mean (or median, ``counts``) feature count."""
     names: dict[str, None] = {}
     for readings in window:
         names.update(dict.fromkeys(readings))
-    combine = statistics.median if statistic == "median" else _mean
+    combine: Callable[[list[float]], float] = _mean
+    if statistic == "median":
+        combine = statistics.median
+    elif statistic == "min":
+        combine = min
     count_of = statistics.median if counts == "median" else _mean
     out: dict[str, RoiReading] = {}
     for name in names:

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import pytest
 from core.test_manoeuvre import BLIND, FPS, SIDES, drive, rd, supervisor
 from core.test_wrong_way import blind_fallback
 
@@ -93,3 +94,22 @@ def test_blind_creep_measures_only_after_three_straight_commands() -> None:
     blind = [d.command for _, d, _ in frames if d.env == "blind"]
     assert [c.v for c in blind[:4]] == [0.3, 0.3, 0.3, 0.0]
     assert all(c.v == 0.0 for c in blind[3:])
+
+
+def creep_m(window: list[dict[str, RoiReading]]) -> float:
+    """How far a ``slow`` blind fallback creeps after two sense/act cycles whose
+    windows repeat ``window`` frame by frame, then 6 s blind."""
+    classify = {**SIDES, "turn_tau_s": 1.0}
+    sup = supervisor(blind={"action": "slow", "speed": 0.3, "clearance_m": 0.5}, classify=classify)
+    parts = [(window[k % len(window)], 1.0 / FPS) for k in range(round(1.3 * FPS))]
+    frames = drive(sup, [*parts, (BLIND, 6.0)], None)
+    return sum(d.command.v / FPS for t, d, _ in frames if t >= 1.3 and d.env == "blind")
+
+
+def test_blind_creep_room_is_the_nearest_the_window_saw_not_its_median() -> None:
+    near, far = rd(None, 1.5, None, 1.6, None), rd(None, 12.0, None, 12.5, None)
+    steady_near = creep_m([near])
+    assert steady_near > 0.0
+    # a sparse face read near and far by turns: the median says far, the room is near
+    assert creep_m([near, far, far]) == pytest.approx(steady_near, abs=0.3 / FPS + 1e-9)
+    assert creep_m([far]) > steady_near + 1.0
