@@ -31,10 +31,10 @@ from tauframe.core.classify import (
     classify,
     free_distance,
     rose,
-    seen,
     uniform,
     usable,
 )
+from tauframe.core.governor import speed_cap
 from tauframe.core.manoeuvre import (
     Approach,
     HeadingTracker,
@@ -374,24 +374,10 @@ class Supervisor:
         return Decision(self._governed(cmd, readings), env)
 
     def _governed(self, cmd: Command, readings: Readings) -> Command:
-        """``headway_s``: no faster than reaches the nearest point seen in that time
-        (tau x the speed it was sensed at is its distance along the heading), so a
-        window sensed slowly cannot send the robot at full speed into what it saw.
-        ``unseen_speed``: no faster than that while a side has no reading — a wall
-        whose texture gives no features is still a wall, and a robot yawed towards it
-        has only the other side to correct with."""
-        cap = math.inf
-        h = self.config.headway_s
-        taus = [v for n in readings if (v := usable(readings, n)) is not None]
-        if h is not None and taus and self._last_v > 0:
-            cap = min(taus) * self._last_v / h
-        slow = self.config.unseen_speed
-        if slow is not None:
-            cl = self.config.classify
-            if not (seen(readings, cl.left) and seen(readings, cl.right)):
-                cap = min(cap, slow)
-        self._v_cap = cap
-        return Command(min(cmd.v, cap), cmd.u, cmd.law, cmd.phase)
+        """The command under the speed caps (``governor.speed_cap``), the cap kept for
+        the next sense window's dry runs."""
+        self._v_cap = speed_cap(readings, self.config, self._last_v)
+        return Command(min(cmd.v, self._v_cap), cmd.u, cmd.law, cmd.phase)
 
     def _at_rest(self) -> bool:
         """Whether the readings were sensed turning in place: tau needs translation,
