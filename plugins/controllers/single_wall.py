@@ -12,7 +12,10 @@ The reference then overwrote that value with a constant 1 s; ``c: 1.0`` is that.
 on a sparse wall can read a distant or noisy point (10-28 s), which the law would
 otherwise hold by steering far away from the wall, or at it (issue 12).
 Engagement is recognised from ``state.extras["selected_at"]`` (set by the
-supervisor), so c is taken afresh each time the law is switched back in.
+supervisor), so c is taken afresh each time the law is switched back in. With
+``state.extras["sensed_v"]`` (the speed the readings were sensed at, which the
+supervisor gives), an automatic c is a distance: later taus are scaled to the speed
+c was sensed at.
 """
 
 from __future__ import annotations
@@ -80,6 +83,7 @@ class SingleWall:
         self.sign = 1.0 if config.side == "left" else -1.0
         self.c: float | None = None if config.c == "auto" else float(config.c)
         self._engaged: float | None = None
+        self._c_v: float | None = None  # the speed c: auto was sensed at (extras sensed_v)
 
     def rois(self) -> set[str]:
         extra = {self.config.fallback} if self.config.fallback is not None else set()
@@ -108,14 +112,22 @@ class SingleWall:
 
     def command(self, readings: Readings, state: ControlState) -> Command:
         tau = self.tau(readings)
+        sensed = state.extras.get("sensed_v")
         if self.config.c == "auto" and state.phase != "sense":
             # a sense-phase call is a dry run (its u is discarded): it must not set c
             engaged = state.extras.get("selected_at")
             if engaged != self._engaged:
-                self._engaged, self.c = engaged, None
+                self._engaged, self.c, self._c_v = engaged, None, None
             if self.c is None and tau is not None:
                 lo, hi = self.config.c_min or 0.0, self.config.c_max or math.inf
                 self.c = min(max(tau, lo), hi)  # a distant or noisy first reading: bounded
+                self._c_v = sensed if sensed is not None and sensed > 0.0 else None
+        if tau is not None and self._c_v is not None and sensed is not None and sensed > 0.0:
+            # tau is distance over speed: a window sensed at another speed than the
+            # set point's reads the same distance as another tau. Slowed from 0.5 to
+            # 0.27 m/s 0.5 m from the wall, the law read "far" and turned into it (U,
+            # realistic, 3.0 m, seed 6105: collided at 1.7 s)
+            tau *= sensed / self._c_v
         u = 0.0
         if tau is not None and self.c is not None:
             u = self.sign * self.config.k * (tau - self.c)

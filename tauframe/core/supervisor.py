@@ -417,6 +417,8 @@ class Supervisor:
     def _run(self, law: str, readings: Readings, t: float, phase: str) -> Command:
         ctrl = self.controllers[law]
         extras = {"selected_at": self._selected_at}
+        if self._v > 0.0:  # the speed the readings were sensed at (tau is distance / speed)
+            extras["sensed_v"] = self._v
         if self.camera_pan is not None:
             extras["camera_pan"] = self.camera_pan
         state = ControlState(t=t, phase=phase, extras=extras)

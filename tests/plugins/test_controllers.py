@@ -343,6 +343,22 @@ def test_tau_balancing_plane_tau_balances_the_offset_not_the_heading() -> None:
     assert align.command(yawed, ACT).u == pytest.approx(-3.0 * 0.2, rel=1e-6)
 
 
+def test_single_wall_auto_set_point_is_a_distance_across_speeds() -> None:
+    law = SingleWall(SingleWallConfig(roi="fl", side="left", c="auto", k=1.0, max_u=5.0))
+    at = {"selected_at": 0.0}
+    law.command({"fl": reading(1.0, "fl")}, ControlState(0.0, "act", {**at, "sensed_v": 0.5}))
+    assert law.c == pytest.approx(1.0)
+    # the same wall distance sensed at 0.25 m/s reads twice the tau: no turn
+    slow = ControlState(1.0, "act", {**at, "sensed_v": 0.25})
+    assert law.command({"fl": reading(2.0, "fl")}, slow).u == pytest.approx(0.0)
+    # sensed at 0.25 m/s but reading 1.5 s: nearer than the set point, turns away
+    assert law.command({"fl": reading(1.5, "fl")}, slow).u == pytest.approx(-0.25)
+    # without the speed (a caller that does not give it), taus are compared as read
+    plain = SingleWall(SingleWallConfig(roi="fl", side="left", c="auto", k=1.0, max_u=5.0))
+    plain.command({"fl": reading(1.0, "fl")}, ACT)
+    assert plain.command({"fl": reading(2.0, "fl")}, ACT).u == pytest.approx(1.0)
+
+
 def test_controllers_are_registered(registry: Registry) -> None:
     names = registry.names("controller")
     for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
