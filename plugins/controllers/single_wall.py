@@ -14,8 +14,9 @@ otherwise hold by steering far away from the wall, or at it (issue 12).
 Engagement is recognised from ``state.extras["selected_at"]`` (set by the
 supervisor), so c is taken afresh each time the law is switched back in. With
 ``state.extras["sensed_v"]`` (the speed the readings were sensed at, which the
-supervisor gives), an automatic c is a distance: later taus are scaled to the speed
-c was sensed at.
+supervisor gives), an automatic c is a distance when the robot slows: a tau sensed
+slower than c is scaled to c's speed (faster, it is kept, so the distance held grows
+with the speed).
 """
 
 from __future__ import annotations
@@ -123,11 +124,12 @@ class SingleWall:
                 self.c = min(max(tau, lo), hi)  # a distant or noisy first reading: bounded
                 self._c_v = sensed if sensed is not None and sensed > 0.0 else None
         if tau is not None and self._c_v is not None and sensed is not None and sensed > 0.0:
-            # tau is distance over speed: a window sensed at another speed than the
-            # set point's reads the same distance as another tau. Slowed from 0.5 to
-            # 0.27 m/s 0.5 m from the wall, the law read "far" and turned into it (U,
-            # realistic, 3.0 m, seed 6105: collided at 1.7 s)
-            tau *= sensed / self._c_v
+            # tau is distance over speed: a window sensed slower than the set point
+            # reads the same distance as a larger tau. Slowed from 0.5 to 0.27 m/s
+            # 0.5 m from the wall, the law read "far" and turned into it (U,
+            # realistic, 3.0 m, seed 6105: collided at 1.7 s). Faster, the tau is
+            # kept: the distance held grows with the speed, never the other way
+            tau *= min(sensed / self._c_v, 1.0)
         u = 0.0
         if tau is not None and self.c is not None:
             u = self.sign * self.config.k * (tau - self.c)

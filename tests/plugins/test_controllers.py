@@ -353,6 +353,9 @@ def test_single_wall_auto_set_point_is_a_distance_across_speeds() -> None:
     assert law.command({"fl": reading(2.0, "fl")}, slow).u == pytest.approx(0.0)
     # sensed at 0.25 m/s but reading 1.5 s: nearer than the set point, turns away
     assert law.command({"fl": reading(1.5, "fl")}, slow).u == pytest.approx(-0.25)
+    # faster than c was sensed at: the tau as read (the distance held grows with speed)
+    fast = ControlState(1.0, "act", {**at, "sensed_v": 1.0})
+    assert law.command({"fl": reading(0.5, "fl")}, fast).u == pytest.approx(-0.5)
     # without the speed (a caller that does not give it), taus are compared as read
     plain = SingleWall(SingleWallConfig(roi="fl", side="left", c="auto", k=1.0, max_u=5.0))
     plain.command({"fl": reading(1.0, "fl")}, ACT)
