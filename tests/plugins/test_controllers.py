@@ -343,7 +343,7 @@ def test_tau_balancing_plane_tau_balances_the_offset_not_the_heading() -> None:
     assert align.command(yawed, ACT).u == pytest.approx(-3.0 * 0.2, rel=1e-6)
 
 
-def test_single_wall_auto_set_point_is_a_distance_across_speeds() -> None:
+def test_single_wall_auto_set_point_holds_its_distance_when_slower() -> None:
     law = SingleWall(SingleWallConfig(roi="fl", side="left", c="auto", k=1.0, max_u=5.0))
     at = {"selected_at": 0.0}
     law.command({"fl": reading(1.0, "fl")}, ControlState(0.0, "act", {**at, "sensed_v": 0.5}))
