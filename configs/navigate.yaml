@@ -74,6 +74,7 @@ controllers:
     type: tau_balancing
     v: 1.0
     max_u: 1.0
+    fallback_ratio: 2.26  # no complete pair: the sides' taus, an inner one scaled to fl/fr
     pairs:
       - {left: fl, right: fr, k: 0.1}
       - {left: l, right: r, k: 0.1}

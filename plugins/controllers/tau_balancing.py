@@ -90,6 +90,13 @@ class TauBalancingConfig(BaseModel):
         description="rad/s per rad of the corridor's vanishing bearing (the walls' plane"
         " fits), added to u; 0: off",
     )
+    fallback_ratio: float | None = Field(
+        None,
+        gt=0.0,
+        description="with two pairs, outer first: when neither pair has both readings but"
+        " each side has one, balance the sides' outer taus, an inner one divided by this"
+        " (tan of the outer ROI's angle over the inner's: 2.26 for paper5); None: off",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -133,9 +140,36 @@ class TauBalancing:
     def rois(self) -> set[str]:
         return {n for p in self.pairs for n in (p.left, p.right)}
 
+    def unpaired(self, readings: Readings) -> float | None:
+        """``fallback_ratio``: k_outer (left - right) over the sides' outer taus, an
+        inner tau scaled to the outer ROI's angle where the outer one has none; None
+        unless both pairs are incomplete and each side reads. Why: with no complete
+        pair the sum is 0 and the robot drives straight on, and on sparse walls that
+        was often the case with one side's inner ROI reading a near wall (S,
+        realistic, seed 6104: ``l`` 1.3 s, only ``fr`` on the right, u = 0 into the
+        left wall)."""
+        ratio = self.config.fallback_ratio
+        if ratio is None or len(self.pairs) != 2:
+            return None
+        outer, inner = self.pairs
+        sides = []
+        for o, i in ((outer.left, inner.left), (outer.right, inner.right)):
+            v, w = usable(readings, o), usable(readings, i)
+            sides.append(v if v is not None else None if w is None else w / ratio)
+        complete = [
+            usable(readings, p.left) is not None and usable(readings, p.right) is not None
+            for p in self.pairs
+        ]
+        if any(complete) or sides[0] is None or sides[1] is None:
+            return None
+        return outer.k * (sides[0] - sides[1])
+
     def command(self, readings: Readings, state: ControlState) -> Command:
         c = self.config
         u = pair_sum(self.pairs, readings, c.tau_from == "plane")
+        cross = self.unpaired(readings)
+        if cross is not None:
+            u = cross
         if c.align_k > 0.0:
             bearing = heading_error(readings)
             if bearing is not None:

@@ -362,6 +362,21 @@ def test_single_wall_auto_set_point_holds_its_distance_when_slower() -> None:
     assert plain.command({"fl": reading(2.0, "fl")}, ACT).u == pytest.approx(1.0)
 
 
+def test_tau_balancing_fallback_ratio_balances_sides_without_a_complete_pair() -> None:
+    cfg = dict(v=1.0, max_u=5.0, pairs=[{"left": "fl", "right": "fr", "k": 0.1},
+                                      {"left": "l", "right": "r", "k": 0.1}])  # fmt: skip
+    law = TauBalancing(TauBalancingConfig(**cfg, fallback_ratio=2.26))  # type: ignore[arg-type]
+    plain = TauBalancing(TauBalancingConfig(**cfg))  # type: ignore[arg-type]
+    # S, realistic, seed 6104: l near, only fr on the right: away from the left wall
+    view = {"l": reading(1.3, "l"), "fr": reading(9.9, "fr")}
+    assert plain.command(view, ACT).u == 0.0
+    assert law.command(view, ACT).u == pytest.approx(0.1 * (1.3 / 2.26 - 9.9))
+    # a complete pair decides as before; one side without a reading: nothing to balance
+    both = {"l": reading(3.0, "l"), "r": reading(4.0, "r"), "fr": reading(2.0, "fr")}
+    assert law.command(both, ACT).u == pytest.approx(plain.command(both, ACT).u)
+    assert law.command({"l": reading(1.3, "l")}, ACT).u == 0.0
+
+
 def test_controllers_are_registered(registry: Registry) -> None:
     names = registry.names("controller")
     for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
