@@ -53,6 +53,11 @@
 # A wall's side is its plane fit's (1/tau linear in image x), not the side of the ROIs
 # its features fall in: yawed at a wall, its far part shows across the image centre.
 # The single-wall laws also turn parallel to their wall's vanishing direction (align_k).
+# A turn starts on the decision its approach ends at, whatever that window's class; a
+# tie of the taus goes to the side whose outer ROI alone is empty; a blind creep's room
+# is the nearest its sense window saw; the single-wall set point is a distance when
+# the robot slows; with no complete pair the balancing law balances the sides
+# (fallback_ratio). Every world kind, seeds 6104 + 6105: 234 -> 251 of 312.
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
