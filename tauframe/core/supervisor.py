@@ -103,7 +103,6 @@ class Supervisor:
         self.blind = BlindFallback(config)
         self._seen: Readings | None = None  # the last readings that were not blind
         self._free_m = math.inf  # how far ahead they showed free space
-        self._near: Readings | None = None  # the sense window's nearest readings (per ROI)
         self._turned_to: float | None = None  # the direction of the last manoeuvre
         self._opened: dict[str, float] = {}  # side -> when its wall was last seen to end
         self._ended: tuple[float, float, float | None] | None = None  # when, way, how far
@@ -305,9 +304,8 @@ class Supervisor:
             # its median: a 5-feature ROI read 2.7 s and 9-13 s by turns off a box's
             # face, the median gave 4.3 m of room, and the creep drove into the box at
             # 2.4 m (open_box, realistic, 3.0 m, seed 6105)
-            self._near = average_readings(window, "min", sa.min_fraction)
-            self._held = self.decide(t, avg, phase)
-            self._near = None
+            near_avg = average_readings(window, "min", sa.min_fraction)
+            self._held = self.decide(t, avg, phase, nearest=near_avg)
             self._decided_cycle, self._window = cycle, []
             target = self._held.command.u * self.config.sense_act.act_s
             self._act = (t, self.heading.value, target)
@@ -342,8 +340,12 @@ class Supervisor:
         self._shift += max(into, 0.0) + 1e-9  # this frame is still the act phase's
         return True
 
-    def decide(self, t: float, readings: Readings, phase: str) -> Decision:
-        """Classify, commit, select and run the law: one decision."""
+    def decide(
+        self, t: float, readings: Readings, phase: str, nearest: Readings | None = None
+    ) -> Decision:
+        """Classify, commit, select and run the law: one decision. ``nearest``: the
+        window's nearest reading per ROI, which bounds a blind creep (else
+        ``readings``)."""
         hist = self.history(t)
         raw = classify(readings, self.config.classify, was=self._last_env, history=hist)
         if self._at_rest():
@@ -361,8 +363,8 @@ class Supervisor:
             self.blind.seen()
             if self.manoeuvre is not None or env != "turn":
                 self._turned_to = None
-            nearest = self._near if self._near is not None else readings
-            free = free_distance(nearest, self.config.classify, self._v, self.config.blind.ahead)
+            room = nearest if nearest is not None else readings
+            free = free_distance(room, self.config.classify, self._v, self.config.blind.ahead)
             self._free_m = 0.0 if env == "turn" else free
         if law is None:
             return Decision(self._blind_command(t, phase, readings), env)
