@@ -14,7 +14,9 @@ any other layout (two ROIs, four, six, ...).
 ROI's tau mixes the wall's distance with the heading, so the pairs hold both at once,
 and the distance's mode is the slow one (4.8 s in navigate.yaml's corridor); with the
 taus taken parallel to their walls the pairs see the offset only, and the walls'
-vanishing bearing turns the robot parallel to them.
+vanishing bearing turns the robot parallel to them. Measured in navigate.yaml, the
+fits' noise cost more than the faster settling gained, so both are off there.
+``fallback_ratio`` keeps the law steering when no pair is complete (``unpaired``).
 """
 
 from __future__ import annotations
