@@ -15,8 +15,9 @@ Engagement is recognised from ``state.extras["selected_at"]`` (set by the
 supervisor), so c is taken afresh each time the law is switched back in. With
 ``state.extras["sensed_v"]`` (the speed the readings were sensed at, which the
 supervisor gives), an automatic c is a distance when the robot slows: a tau sensed
-slower than c is scaled to c's speed (faster, it is kept, so the distance held grows
-with the speed).
+slower than the speed c was taken at is scaled to that speed (faster, it is kept, so
+the distance held grows with the speed). A c taken without the speed (none given, or
+standing) is compared as read for that engagement.
 """
 
 from __future__ import annotations

@@ -150,13 +150,23 @@ class TauBalancing:
         was often the case with one side's inner ROI reading a near wall (S,
         realistic, seed 6104: ``l`` 1.3 s, only ``fr`` on the right, u = 0 into the
         left wall)."""
+        # the pairs are taken outer first, as navigate.yaml and the shorthand (far,
+        # mid) write them; written inner first, the outer tau would be divided instead
         ratio = self.config.fallback_ratio
         if ratio is None or len(self.pairs) != 2:
             return None
         outer, inner = self.pairs
+        plane = self.config.tau_from == "plane"
         sides = []
-        for o, i in ((outer.left, inner.left), (outer.right, inner.right)):
-            v, w = usable(readings, o), usable(readings, i)
+        for o, i, sign in ((outer.left, inner.left, 1.0), (outer.right, inner.right, -1.0)):
+            v, w = (
+                (level(readings, o, sign), level(readings, i, sign))
+                if plane
+                else (
+                    usable(readings, o),
+                    usable(readings, i),
+                )
+            )
             sides.append(v if v is not None else None if w is None else w / ratio)
         complete = [
             usable(readings, p.left) is not None and usable(readings, p.right) is not None

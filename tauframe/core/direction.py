@@ -43,9 +43,9 @@ def open_side(
     (its wall ended); a side with no reading while the other has one (nothing close
     there); a side whose nearest reading is ``NEARER`` times nearer than the other's
     (its wall is there); an outer ROI empty with every inner pair reading
-    (``one_outer_empty``); ``prefer``. A missing reading alone is weak evidence of an
-    opening — on a sparse wall a ROI is often empty next to a wall — so it comes after
-    the taus.
+    (``one_outer_empty``); the pairs' sum however small; ``prefer``. A missing
+    reading alone is weak evidence of an opening — on a sparse wall a ROI is often
+    empty next to a wall — so it comes after the taus.
 
     Why the outer pair first: at a corner the inner ROIs look at the wall ahead, which
     every ROI sees alike, and a heading yawed by a few degrees makes the side it is

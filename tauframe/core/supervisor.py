@@ -303,7 +303,10 @@ class Supervisor:
             # the free space a blind creep may use is the nearest the window saw, not
             # its median: a 5-feature ROI read 2.7 s and 9-13 s by turns off a box's
             # face, the median gave 4.3 m of room, and the creep drove into the box at
-            # 2.4 m (open_box, realistic, 3.0 m, seed 6105)
+            # 2.4 m (open_box, realistic, 3.0 m, seed 6105). The centre's check in
+            # free_distance sees the nearest too: one frame of the window with the
+            # centre within turn_tau_s leaves no room (rotate, not creep). Sense/act
+            # only: continuous control's window gives its median
             near_avg = average_readings(window, "min", sa.min_fraction)
             self._held = self.decide(t, avg, phase, nearest=near_avg)
             self._decided_cycle, self._window = cycle, []

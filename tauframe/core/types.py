@@ -290,8 +290,8 @@ class WallFit:
     a: float  # 1/s
     b: float  # 1/s per unit of normalised image x (right positive)
     #: the median normalised x of the fitted features: where in the image the region
-    #: saw the wall (nan when not known, e.g. an older log)
-    x: float = math.nan
+    #: saw the wall (nan when not known, e.g. an older log; not compared: nan != nan)
+    x: float = field(default=math.nan, compare=False)
 
     @property
     def side(self) -> float:
