@@ -32,7 +32,7 @@ from tauframe.core.types import Command, ControlState, Readings
 from tauframe.core.wallfit import level, wall_bearing
 from tauframe.extend.hookspecs import Register, hookimpl
 
-from .tau_balancing import saturate
+from .tau_balancing import saturate, side_tau
 
 
 class SingleWallConfig(BaseModel):
@@ -99,11 +99,7 @@ class SingleWall:
         (the wall's far part across a yawed view, 10-140 s) turns the robot towards
         that side, which is away from a near, unseen wall on the other."""
         c = self.config
-        tau = self._level(readings, c.roi)
-        if tau is None and c.fallback is not None:
-            inner = self._level(readings, c.fallback)
-            tau = None if inner is None else inner / c.fallback_ratio
-        return tau
+        return side_tau(lambda n: self._level(readings, n), c.roi, c.fallback, c.fallback_ratio)
 
     def _level(self, readings: Readings, name: str) -> float | None:
         """``name``'s tau; with ``tau_from: plane``, heading-free where its plane fit

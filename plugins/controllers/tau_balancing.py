@@ -22,7 +22,7 @@ fits' noise cost more than the faster settling gained, so both are off there.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -55,6 +55,20 @@ def pair_sum(pairs: Sequence[Pair], readings: Readings, plane: bool = False) -> 
         if left is not None and right is not None:
             u += pair.k * (left - right)
     return u
+
+
+def side_tau(
+    get: Callable[[str], float | None], outer: str, inner: str | None, ratio: float
+) -> float | None:
+    """A side's tau at its outer ROI: ``get(outer)``, else ``get(inner) / ratio`` (for
+    a wall parallel to the heading the inner ROI reads ``ratio`` times the outer one's
+    tau). Shared by the balancing law's ``fallback_ratio`` and ``single_wall``'s
+    ``fallback``."""
+    value = get(outer)
+    if value is not None or inner is None:
+        return value
+    other = get(inner)
+    return None if other is None else other / ratio
 
 
 def saturate(u: float, limit: float) -> float:
@@ -156,25 +170,21 @@ class TauBalancing:
         if ratio is None or len(self.pairs) != 2:
             return None
         outer, inner = self.pairs
-        plane = self.config.tau_from == "plane"
-        sides = []
-        for o, i, sign in ((outer.left, inner.left, 1.0), (outer.right, inner.right, -1.0)):
-            v, w = (
-                (level(readings, o, sign), level(readings, i, sign))
-                if plane
-                else (
-                    usable(readings, o),
-                    usable(readings, i),
-                )
-            )
-            sides.append(v if v is not None else None if w is None else w / ratio)
-        complete = [
-            usable(readings, p.left) is not None and usable(readings, p.right) is not None
-            for p in self.pairs
-        ]
-        if any(complete) or sides[0] is None or sides[1] is None:
+        if any(usable(readings, p.left) is not None and usable(readings, p.right) is not None
+               for p in self.pairs):  # fmt: skip
             return None
-        return outer.k * (sides[0] - sides[1])
+        plane = self.config.tau_from == "plane"
+
+        def get(side: float) -> Callable[[str], float | None]:
+            return (
+                (lambda n: level(readings, n, side)) if plane else (lambda n: usable(readings, n))
+            )
+
+        left = side_tau(get(1.0), outer.left, inner.left, ratio)
+        right = side_tau(get(-1.0), outer.right, inner.right, ratio)
+        if left is None or right is None:
+            return None
+        return outer.k * (left - right)
 
     def command(self, readings: Readings, state: ControlState) -> Command:
         c = self.config
