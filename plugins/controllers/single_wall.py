@@ -17,7 +17,11 @@ supervisor), so c is taken afresh each time the law is switched back in. With
 supervisor gives), an automatic c is a distance when the robot slows: a tau sensed
 slower than the speed c was taken at is scaled to that speed (faster, it is kept, so
 the distance held grows with the speed). A c taken without the speed (none given, or
-standing) is compared as read for that engagement.
+standing) is compared as read for that engagement. ``c_min_m`` is a floor in metres
+(along the ROI's ray, tau x the speed c was sensed at): ``c_min`` alone is a time, so
+taken at 0.5 m/s its 1 s held a wall 0.36 m away, 6 cm clear of a 0.3 m robot, and
+noise took the rest (single wall left, 0.9 m / 0.3 rad off at it, seed 6106: two
+collisions at 5 s).
 """
 
 from __future__ import annotations
@@ -44,6 +48,12 @@ class SingleWallConfig(BaseModel):
     c: float | Literal["auto"] = Field(1.0, description="tau set point in s, or 'auto'")
     c_min: float | None = Field(None, gt=0.0, description="c: auto is at least this, s")
     c_max: float | None = Field(None, gt=0.0, description="c: auto is at most this, s")
+    c_min_m: float | None = Field(
+        None,
+        gt=0.0,
+        description="c: auto is at least this many metres along roi's ray (tau x the"
+        " speed c is sensed at; c_max still bounds it): a floor on the distance held",
+    )
     v: float = Field(0.5, ge=0.0, description="forward speed, m/s")
     max_u: float = Field(1.0, gt=0.0, description="turn-rate saturation, rad/s")
     fallback: str | None = Field(
@@ -118,8 +128,10 @@ class SingleWall:
                 self._engaged, self.c, self._c_v = engaged, None, None
             if self.c is None and tau is not None:
                 lo, hi = self.config.c_min or 0.0, self.config.c_max or math.inf
-                self.c = min(max(tau, lo), hi)  # a distant or noisy first reading: bounded
                 self._c_v = sensed if sensed is not None and sensed > 0.0 else None
+                if self.config.c_min_m is not None and self._c_v is not None:
+                    lo = max(lo, self.config.c_min_m / self._c_v)
+                self.c = min(max(tau, lo), hi)  # a distant or noisy first reading: bounded
         if tau is not None and self._c_v is not None and sensed is not None and sensed > 0.0:
             # tau is distance over speed: a window sensed slower than the set point
             # reads the same distance as a larger tau. Slowed from 0.5 to 0.27 m/s

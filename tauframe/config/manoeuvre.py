@@ -152,6 +152,14 @@ class Commit(Strict):
         " commanded radius, not a wider one); null: off",
     )
 
+    fit_target: bool = Field(
+        False,
+        description="a manoeuvre that starts with the wall it turns away from fitted"
+        " (its plane fit) and converging may end once it has turned by that wall's"
+        " vanishing bearing, if that is less than min_heading_rad: a wall met at an"
+        " angle needs that turn, not a corner's",
+    )
+
     @model_validator(mode="after")
     def _ordered(self) -> Commit:
         if self.exit_on == "room" and self.exit_free_m is None:

@@ -20,6 +20,7 @@ from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History, inner, usable
 from tauframe.core.direction import open_side, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
+from tauframe.core.wallfit import wall_bearing
 
 
 def wrap(a: float) -> float:
@@ -87,11 +88,14 @@ class YawResponse:
 @dataclass(frozen=True)
 class Manoeuvre:
     """A committed turn: started at ``t0`` and measured heading ``h0`` (None without a
-    measured yaw), turning towards ``direction`` (+1 left, -1 right)."""
+    measured yaw), turning towards ``direction`` (+1 left, -1 right); ``target``: the
+    turn that makes it parallel to the wall it turns away from (``fitted_target``),
+    where that wall was fitted."""
 
     t0: float
     h0: float | None
     direction: float
+    target: float | None = None
 
     def turned(self, heading: float | None) -> float | None:
         """|heading change| since the start, or None without a measured heading."""
@@ -195,7 +199,9 @@ def choose_direction(
 ) -> float:
     """A new manoeuvre's direction, +1 left or -1 right, in order: the last
     manoeuvre's, if it ended within ``continue_s`` having turned less than
-    ``continue_max_rad`` (a corner taken in two goes, not the next corner of an S);
+    ``continue_max_rad`` (a corner taken in two goes, not the next corner of an S),
+    unless the wall ahead is on that side and converges (``converging``: then the
+    other way);
     a side whose wall was seen to end (``opened``: side -> when) within ``memory_s``,
     both within ``tie_s`` of each other a T (``prefer``), else the latest; else
     ``open_side`` of the readings."""
@@ -203,6 +209,8 @@ def choose_direction(
     recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
     if ended is not None and t - ended[0] <= c.continue_s:
         short = c.continue_max_rad is None or ended[2] is None or ended[2] < c.continue_max_rad
+        if short and converging(readings, ended[1]):
+            return -ended[1]  # carried on, it would turn into the wall ahead
         if short:
             return ended[1]  # the last turn, stopped short: carry on the same way
     if len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
@@ -219,6 +227,46 @@ def choose_direction(
                 return sharp
         return 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
     return open_side(readings, config.classify, hist, c.prefer)
+
+
+#: converging: the wall's vanishing bearing at least this far to the other side, rad
+CONVERGING_RAD = 0.3
+
+
+def converging(readings: Readings, side: float) -> bool:
+    """Whether the wall whose plane fits put it on ``side`` runs across the way ahead
+    towards the other side (it vanishes ``CONVERGING_RAD`` or more that way): turning
+    towards ``side`` turns into it. Why: a corner taken "in two goes" carries the last
+    turn's direction on, but a manoeuvre that overshot faces a wall on its own side.
+    An off-centre start near-turned 0.6 rad right off its left wall, faced the right
+    wall 0.3-0.9 rad yawed, carried the right turn on twice and drove into it (L left,
+    skid-steer, 3.0 m, 0.9 m / 0.3 rad off, seed 6106: the fits read the right wall
+    vanishing 0.54, 0.58 and 0.88 rad to the left, heading -0.31, -0.63, -0.88).
+    At an L taken in two goes the wall on the turn's side is the new leg's inner one,
+    which diverges; a wall that is not followable (``MAX_BEARING``) is not read."""
+    bearing = wall_bearing(readings, side)
+    return bearing is not None and -side * bearing >= CONVERGING_RAD
+
+
+def fitted_target(readings: Readings, direction: float) -> float | None:
+    """How far a turn towards ``direction`` must go to run parallel to the wall it turns
+    away from: that wall's vanishing bearing, where its plane fits put it on the other
+    side and it vanishes ``MIN_TARGET_RAD`` or more towards ``direction`` (converging);
+    else None. Why: a wall met at an angle needs a turn of that angle, not a corner's.
+    An off-centre start yawed 0.29 rad at its left wall began a committed turn (the
+    wall within ``near_m``) that had to reach 0.5 rad, overshot to face the right wall
+    0.3-0.6 rad yawed, and so on, wall to wall (L left, skid-steer, 3.0 m, 0.9 m / 0.3
+    rad off, seed 6106; its left wall fitted vanishing 0.32 rad to the right). At a
+    corner the wall turned away from is a side wall nearly parallel to the heading, so
+    the corner keeps ``min_heading_rad``, and the exit still needs room ahead."""
+    b = wall_bearing(readings, -direction)
+    if b is None or direction * b < MIN_TARGET_RAD:
+        return None
+    return abs(b)
+
+
+#: fitted_target: a bearing nearer the heading than this is a wall run along, not met
+MIN_TARGET_RAD = 0.1
 
 
 def free_score(readings: Readings, config: SupervisorConfig) -> float:

@@ -42,6 +42,7 @@ from tauframe.core.manoeuvre import (
     YawResponse,
     bend,
     choose_direction,
+    fitted_target,
     inner_room,
     near,
     room_ahead,
@@ -189,7 +190,8 @@ class Supervisor:
                     return "turn"
                 if step == "start":
                     d = self.approach.direction
-                    self.manoeuvre, self._opened = Manoeuvre(t, h, d), {}
+                    aim = fitted_target(readings, d) if c.fit_target else None
+                    self.manoeuvre, self._opened = Manoeuvre(t, h, d, aim), {}
                     self.blind.came_along = (
                         self.blind.course if self.blind.course is not None else h
                     )
@@ -202,7 +204,8 @@ class Supervisor:
         if t - m.t0 >= c.max_s or (turned is not None and turned >= c.max_heading_rad):
             self.manoeuvre = None
             return env
-        enough = turned >= c.min_heading_rad if turned is not None else t - m.t0 >= c.min_dwell_s
+        least = c.min_heading_rad if m.target is None else min(c.min_heading_rad, m.target)
+        enough = turned >= least if turned is not None else t - m.t0 >= c.min_dwell_s
         view = env != "turn" if c.exit_on == "class" else env != "blind"
         done = enough and view and room_ahead(readings, self.config, self._v)
         self._exits = self._exits + 1 if done else 0
