@@ -96,7 +96,8 @@ supervisor:
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
            speed: 0.3, memory_s: 10.0, exit_on: room,
-           free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5, fit_target: true}
+           free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5, fit_target: true,
+           along_wall: true}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.7}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
   unseen_speed: 0.5  # no faster while a side has no reading, or before the first decision

@@ -152,6 +152,11 @@ class Commit(Strict):
         " commanded radius, not a wider one); null: off",
     )
 
+    along_wall: bool = Field(
+        False,
+        description="choose the direction first away from the one side whose outer ROI"
+        " fits a wall running along the path (its plane fit): that side is closed",
+    )
     fit_target: bool = Field(
         False,
         description="a manoeuvre that starts with the wall it turns away from fitted"

@@ -15,6 +15,29 @@ from tauframe.core.types import Readings
 from tauframe.core.wallfit import fitted_side
 
 
+def along_wall(readings: Readings, cfg: Classify) -> float | None:
+    """The open side, +1 left or -1 right, when exactly one side's outermost ROI fits
+    a wall on its own side running along the heading (plane fit within
+    ``ALONG_RAD``): that side is closed, so the turn goes the other way. None when
+    neither or both do.
+
+    Why: approaching an L, the closed side's outer ROI still sees its side wall,
+    parallel to the path, while the open side's looks through the opening at the
+    far wall, square to it, or sees nothing. Unlike the taus this does not depend on
+    the yaw: a wall ahead yawed 0.06 rad reads a few per cent farther on the side
+    yawed towards, which is where the pair comparisons turned (issue 12, every world
+    kind, seed 6106: 23 of 111 directions at a corner wrong; this cue fired on 23 of
+    the 111, right on all 23, 5 of them where the rules had been wrong)."""
+    found = []
+    for side, names in ((1.0, cfg.left or []), (-1.0, cfg.right or [])):
+        r = readings.get(names[-1]) if names else None
+        if r is None or r.wall is None or usable(readings, r.name) is None:
+            continue
+        if r.wall.side == side and abs(r.wall.bearing) < ALONG_RAD:
+            found.append(side)
+    return -found[0] if len(found) == 1 else None
+
+
 def one_outer_empty(readings: Readings, pairs: list[tuple[str, str]]) -> float | None:
     """+1 / -1 when the inner mirrored pairs all read and of the outermost pair only
     the other side does: that side's wall has ended within view. Weak evidence (a
@@ -140,6 +163,8 @@ def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
     return score, total
 
 
+#: along_wall: an outer ROI's fitted wall within this of the heading runs along the path
+ALONG_RAD = 0.15
 #: sharp_corner: the far inner ROI at least this many times the near one (a sloping wall)
 SHARP_SLOPE = 1.3
 #: sharp_corner: the far outer ROI at most this many times the near one (no opening seen)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History, inner, usable
-from tauframe.core.direction import open_side, pair_sums, sharp_corner
+from tauframe.core.direction import along_wall, open_side, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
 from tauframe.core.wallfit import wall_bearing
 
@@ -197,8 +197,9 @@ def choose_direction(
     hist: History | None,
     config: SupervisorConfig,
 ) -> float:
-    """A new manoeuvre's direction, +1 left or -1 right, in order: the last
-    manoeuvre's, if it ended within ``continue_s`` having turned less than
+    """A new manoeuvre's direction, +1 left or -1 right, in order: with
+    ``commit.along_wall``, away from the one side whose outer ROI still sees a wall
+    running along the path (``direction.along_wall``); the last manoeuvre's, if it ended within ``continue_s`` having turned less than
     ``continue_max_rad`` (a corner taken in two goes, not the next corner of an S),
     unless the wall ahead is on that side and converges (``converging``: then the
     other way);
@@ -207,6 +208,10 @@ def choose_direction(
     ``open_side`` of the readings."""
     c = config.commit
     recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
+    if c.along_wall:
+        side = along_wall(readings, config.classify)
+        if side is not None:
+            return side
     if ended is not None and t - ended[0] <= c.continue_s:
         short = c.continue_max_rad is None or ended[2] is None or ended[2] < c.continue_max_rad
         if short and converging(readings, ended[1]):
