@@ -92,7 +92,7 @@ supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
   sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading, max_act_s: 1.5,
               statistic: median, min_fraction: 0.5}
-  classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3}
+  classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3, fit_ahead: true}
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
            speed: 0.3, memory_s: 10.0, exit_on: room,

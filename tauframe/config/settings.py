@@ -200,6 +200,12 @@ class Classify(Strict):
     approach_tau_s: float | None = Field(
         None, gt=0.0, description="both outer taus must be below this; default turn_tau_s"
     )
+    fit_ahead: bool = Field(
+        False,
+        description="a wall the side ROIs' plane fits show running across the way,"
+        " reached along the heading within the centre's threshold (turn_tau_s): turn,"
+        " as if the centre read it (wallfit.crossing_time)",
+    )
     flat: float | None = Field(
         None,
         gt=0.0,

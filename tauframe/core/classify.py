@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from tauframe.config.settings import Classify
 from tauframe.core.types import Readings, RoiReading
 from tauframe.core.wallfit import combine as combine_walls
-from tauframe.core.wallfit import fitted_side, one_wall, wall_side
+from tauframe.core.wallfit import crossing_time, fitted_side, one_wall, wall_side
 
 
 def usable(readings: Readings, name: str | None) -> float | None:
@@ -187,6 +187,8 @@ def classify(
     limit = cfg.exit_tau_s if was == "turn" else cfg.turn_tau_s
     if centre is not None and centre < limit:
         return "turn"
+    if cfg.fit_ahead and (ahead := crossing_time(readings)) is not None and ahead < limit:
+        return "turn"  # a wall across the way, fitted in the side ROIs: as the centre's
     if approach(readings, cfg, history) or flat(readings, cfg):
         return "turn"
     if not has_left and not has_right:

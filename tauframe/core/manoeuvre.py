@@ -199,13 +199,13 @@ def choose_direction(
 ) -> float:
     """A new manoeuvre's direction, +1 left or -1 right, in order: with
     ``commit.along_wall``, away from the one side whose outer ROI still sees a wall
-    running along the path (``direction.along_wall``); the last manoeuvre's, if it ended within ``continue_s`` having turned less than
-    ``continue_max_rad`` (a corner taken in two goes, not the next corner of an S),
-    unless the wall ahead is on that side and converges (``converging``: then the
-    other way);
-    a side whose wall was seen to end (``opened``: side -> when) within ``memory_s``,
-    both within ``tie_s`` of each other a T (``prefer``), else the latest; else
-    ``open_side`` of the readings."""
+    running along the path (``direction.along_wall``); the last manoeuvre's, if it
+    ended within ``continue_s`` having turned less than ``continue_max_rad`` (a
+    corner taken in two goes, not the next corner of an S), unless the wall ahead is
+    on that side and converges (``converging``: then the other way); a side whose
+    wall was seen to end (``opened``: side -> when) within ``memory_s``, both within
+    ``tie_s`` of each other a T (``prefer``), else the latest; else ``open_side`` of
+    the readings."""
     c = config.commit
     recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
     if c.along_wall:

@@ -214,3 +214,30 @@ def crossing(readings: Readings, side: float) -> bool:
     the wall across without that is a noisy sign)."""
     bearing = wall_bearing(readings, side)
     return bearing is not None and -side * bearing >= CROSSING_RAD
+
+
+#: crossing_time: a fit whose wall vanishes at least this far from the heading runs
+#: across the way (a corner's oblique or end wall), not along it
+ACROSS_RAD = 0.5
+
+
+def crossing_time(readings: Readings) -> float | None:
+    """When the heading meets a wall the plane fits show running across the way: the
+    fitted line's 1/tau at the image centre (``a``: the time-to-transit straight
+    ahead, with no feature there), the second smallest over the ROIs whose fit
+    vanishes ``ACROSS_RAD`` or more from the heading; None with fewer than two such
+    ROIs. Why: a 135 degree corner's oblique wall was fitted in ``fl`` and ``l``
+    (vanishing 0.7-0.85 rad to the right, crossing the path 5.5 s ahead, then 3 s)
+    while the centre ROI had no features, and no cue classified the turn: the
+    corridor law drove 2.5 m past the centre line's corner into it (L 135, skid-steer,
+    realistic, 3.85 m, seed 6106). Two ROIs must agree: one fit's intercept can be
+    noise."""
+    times = sorted(
+        1.0 / r.wall.a
+        for r in readings.values()
+        if r.wall is not None
+        and r.value is not None
+        and r.wall.a > 0.0
+        and abs(r.wall.bearing) >= ACROSS_RAD
+    )
+    return times[1] if len(times) >= 2 else None

@@ -402,3 +402,25 @@ def test_single_wall_align_turns_parallel_to_the_fitted_wall(side: str, sign: fl
     # align_k 0 (the default): the fit is ignored
     plain = SingleWall(SingleWallConfig(roi="fl", side=side, c=1.0, max_u=5.0))
     assert plain.command(readings, ACT).u == 0.0
+
+
+def test_single_wall_c_min_m_floors_the_set_point_in_metres() -> None:
+    cfg = dict(roi="fl", side="left", c="auto", k=1.0, max_u=5.0, c_min=1.0, c_max=4.0)
+    law = SingleWall(SingleWallConfig(**cfg, c_min_m=1.0))  # type: ignore[arg-type]
+    at = {"selected_at": 0.0}
+    # engaged at 0.5 m/s 1 s from the wall (0.5 m along the ray): the floor is 1 m, 2 s
+    law.command({"fl": reading(1.0, "fl")}, ControlState(0.0, "act", {**at, "sensed_v": 0.5}))
+    assert law.c == pytest.approx(2.0)
+    # so that reading turns away from the wall, where c_min alone held it
+    plain = SingleWall(SingleWallConfig(**cfg))  # type: ignore[arg-type]
+    state = ControlState(1.0, "act", {**at, "sensed_v": 0.5})
+    plain.command({"fl": reading(1.0, "fl")}, state)
+    assert plain.command({"fl": reading(1.0, "fl")}, state).u == pytest.approx(0.0)
+    assert law.command({"fl": reading(1.0, "fl")}, state).u == pytest.approx(-1.0)
+    # engaged at 1 m/s the floor is c_min's 1 s; at 0.2 m/s c_max still bounds it
+    fast = SingleWall(SingleWallConfig(**cfg, c_min_m=1.0))  # type: ignore[arg-type]
+    fast.command({"fl": reading(0.8, "fl")}, ControlState(0.0, "act", {**at, "sensed_v": 1.0}))
+    assert fast.c == pytest.approx(1.0)
+    slow = SingleWall(SingleWallConfig(**cfg, c_min_m=1.0))  # type: ignore[arg-type]
+    slow.command({"fl": reading(0.8, "fl")}, ControlState(0.0, "act", {**at, "sensed_v": 0.2}))
+    assert slow.c == pytest.approx(4.0)
