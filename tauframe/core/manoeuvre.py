@@ -196,19 +196,24 @@ def choose_direction(
     readings: Readings,
     hist: History | None,
     config: SupervisorConfig,
+    avoid: bool = False,
 ) -> float:
     """A new manoeuvre's direction, +1 left or -1 right, in order: with
-    ``commit.along_wall``, away from the one side whose outer ROI still sees a wall
-    running along the path (``direction.along_wall``); the last manoeuvre's, if it
-    ended within ``continue_s`` having turned less than ``continue_max_rad`` (a
-    corner taken in two goes, not the next corner of an S), unless the wall ahead is
-    on that side and converges (``converging``: then the other way); a side whose
-    wall was seen to end (``opened``: side -> when) within ``memory_s``, both within
-    ``tie_s`` of each other a T (``prefer``), else the latest; else ``open_side`` of
-    the readings."""
+    ``commit.along_wall``, unless the manoeuvre ``avoid``s a near surface
+    (``commit.near_m``: away from it is ``open_side``'s), away from the one side
+    whose outer ROI still sees a wall running along the path
+    (``direction.along_wall``); the last manoeuvre's, if it ended within
+    ``continue_s`` having turned less than ``continue_max_rad`` (a corner taken in
+    two goes, not the next corner of an S), unless the wall ahead is on that side
+    and converges (``converging``: then the other way); a side whose wall was seen
+    to end (``opened``: side -> when) within ``memory_s``, both within ``tie_s`` of
+    each other a T (``prefer``), else the latest; else ``open_side`` of the
+    readings."""
     c = config.commit
     recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
-    if c.along_wall:
+    if c.along_wall and not avoid:
+        # yawed 0.3 rad at a wall 0.5 m away, the start's near turn saw the far wall
+        # along the path and turned into the near one (5 of 11 first decisions)
         side = along_wall(readings, config.classify)
         if side is not None:
             return side

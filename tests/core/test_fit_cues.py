@@ -164,3 +164,17 @@ def test_classify_fit_ahead_turns_on_a_wall_across_the_way_without_the_centre() 
     far = view(fl=oblique("fl", 0.785, 4.0), l=oblique("l", 0.785, 4.0),
                r=seen("r", 0.0, -1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))  # fmt: skip
     assert classify(far, cued) == "corridor"  # 5.7 s ahead: not yet
+
+
+def test_a_near_turn_avoids_the_near_wall_whatever_the_far_wall_runs_along() -> None:
+    # an off-centre start yawed 0.3 rad at its left wall 0.4 m away: the right wall runs
+    # along the path, and along_wall alone would turn left, into the near wall
+    start = view(fl=seen("fl", 0.3, 0.4), l=seen("l", 0.3, 0.4), r=seen("r", 0.0, -2.5),
+                 fr=seen("fr", 0.0, -2.5))  # fmt: skip
+    cfg = SupervisorConfig.model_validate({"classify": SIDES, "commit": {"along_wall": True}})
+    assert choose_direction(0.4, {}, None, start, None, cfg) == 1.0
+    assert choose_direction(0.4, {}, None, start, None, cfg, avoid=True) == -1.0
+    sup = supervisor(commit={"along_wall": True, "near_m": 0.8, "approach_m": None})
+    sup.heading.value, sup._v = 0.0, 0.5
+    assert sup.decide(0.4, start, "act").env == "turn"  # l within near_m
+    assert sup.manoeuvre is not None and sup.manoeuvre.direction == -1.0
