@@ -58,6 +58,12 @@
 # is the nearest its sense window saw; the single-wall set point is a distance when
 # the robot slows; with no complete pair the balancing law balances the sides
 # (fallback_ratio). Every world kind, seeds 6104 + 6105: 234 -> 251 of 312.
+# The walls' plane fits also steer the manoeuvres: a wall across the way seen in two
+# side ROIs is "turn" as if the centre read it (classify.fit_ahead); a corner turns
+# away from the side whose outer ROI still sees its wall along the path
+# (commit.along_wall); a turn met at an angle ends once turned by the wall's angle
+# (commit.fit_target), and is not carried on into a wall that converges on its side;
+# the single-wall set point is at least 1 m along the ROI's ray (c_min_m).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0

@@ -34,6 +34,7 @@ from tauframe.core.classify import (
     uniform,
     usable,
 )
+from tauframe.core.clock import SenseActClock
 from tauframe.core.governor import speed_cap
 from tauframe.core.manoeuvre import (
     Approach,
@@ -76,8 +77,7 @@ class Supervisor:
         self.config = config
         self.controllers = dict(controllers)
         self._rules: dict[str, str] = {r.when: r.use for r in config.rules}
-        self._t0: float | None = None
-        self._shift = 0.0  # time added to sense/act by act phases held past act_s
+        self.clock = SenseActClock(config.sense_act)
         self._law: str | None = None  # the law in force; None: undecided or blind
         self._blind = False
         self._selected_at = -math.inf
@@ -85,7 +85,6 @@ class Supervisor:
         self._window_cycle = -1
         self._decided_cycle = -1
         self._held: Decision | None = None
-        self._act: tuple[float, float | None, float] | None = None  # t, heading, target
         self._last_readings: Readings | None = None
         self._last_env: str | None = None
         self._last_t = 0.0
@@ -240,21 +239,6 @@ class Supervisor:
         return env
 
     # -- stepping --------------------------------------------------------------------
-    def phase(self, t: float) -> tuple[str, int, float]:
-        """(phase, cycle number, fraction of the phase elapsed) at time t."""
-        sa = self.config.sense_act
-        if self._t0 is None:
-            self._t0 = t
-        if not sa.enabled:
-            return "continuous", 0, 0.0
-        period = sa.sense_s + sa.act_s
-        elapsed = max(t - self._t0 - self._shift, 0.0)
-        cycle = int(elapsed // period)
-        into = elapsed - cycle * period
-        if into < sa.sense_s:
-            return "sense", cycle, into / sa.sense_s
-        return "act", cycle, min((into - sa.sense_s) / sa.act_s, 1.0)
-
     def step(self, t: float, readings: Readings, motion: Motion | None = None) -> Decision:
         """One frame: ``motion`` (the platform's measured yaw rate or heading, if any)
         drives the lag-aware act phases and the exits of committed manoeuvres."""
@@ -278,7 +262,7 @@ class Supervisor:
         return decision
 
     def _step(self, t: float, readings: Readings) -> Decision:
-        phase, cycle, frac = self.phase(t)
+        phase, cycle, frac = self.clock.phase(t)
         if phase == "continuous":
             return self.decide(t, self._window_c.add(t, readings), phase)
         if phase == "sense" and self._act_continues(t, cycle):
@@ -317,37 +301,20 @@ class Supervisor:
             self._held = self.decide(t, avg, phase, nearest=near_avg)
             self._decided_cycle, self._window = cycle, []
             target = self._held.command.u * self.config.sense_act.act_s
-            self._act = (t, self.heading.value, target)
+            self.clock.act = (t, self.heading.value, target)
         return self._held
 
     def _act_continues(self, t: float, cycle: int) -> bool:
-        """Whether the act phase that just ran out of act_s is held on: with
-        ``act_until: heading``, during a committed manoeuvre or a blind rotation, it
-        lasts until the measured heading change reaches ``heading_tolerance`` of
-        u x act_s, or ``max_act_s`` — a body that is slow to respond turns by what was
-        asked, not by what act_s allowed it. Balancing corrections keep act_s: held
-        for up to max_act_s at full speed they only delay the next decision."""
-        sa = self.config.sense_act
-        if sa.act_until != "heading" or self._act is None or cycle != self._decided_cycle + 1:
+        """Whether the act phase that just ran out of act_s is held on
+        (``SenseActClock.held``): with ``act_until: heading``, during a committed
+        manoeuvre or a blind rotation only. Balancing corrections keep act_s: held for
+        up to max_act_s at full speed they only delay the next decision."""
+        if cycle != self._decided_cycle + 1:
             return False
         turning = self.manoeuvre is not None or (
             self._held is not None and self._held.command.law == "blind"
         )
-        if not turning:  # a balancing correction: a long act phase would only delay sensing
-            return False
-        t_start, h_start, target = self._act
-        h = self.heading.value
-        if h is None or h_start is None or t - t_start >= sa.max_act_s:
-            self._act = None
-            return False
-        if abs(h - h_start) >= sa.heading_tolerance * abs(target):
-            self._act = None
-            return False
-        assert self._t0 is not None
-        period = sa.sense_s + sa.act_s
-        into = (t - self._t0 - self._shift) - cycle * period
-        self._shift += max(into, 0.0) + 1e-9  # this frame is still the act phase's
-        return True
+        return turning and self.clock.held(t, cycle, self.heading.value)
 
     def decide(
         self, t: float, readings: Readings, phase: str, nearest: Readings | None = None
