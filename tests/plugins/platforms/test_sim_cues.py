@@ -102,3 +102,49 @@ def test_sim_open_side_at_sharp_corners_turns_towards_the_nearer_side(
         assert sharp_corner(first, cfg) == way
     else:
         assert sharp_corner(first, cfg) is None
+
+
+def test_sim_fitted_crossing_is_the_centre_s_tau_and_never_in_a_corridor(
+    registry: Registry, tmp_path: Path
+) -> None:
+    """``wallfit.crossing_time``: the side ROIs' plane fits extrapolated to the image
+    centre give the time to the wall across the way; where the centre ROI reads that
+    wall too, the two agree, and a straight corridor's walls never cross the heading."""
+    from tauframe.core.wallfit import crossing_time
+
+    _, corridor = windows(registry, tmp_path, ["platform.world.kind=corridor"], 8.0)
+    assert all(crossing_time(r) is None for _, r, _ in corridor)
+    _, corner = windows(
+        registry, tmp_path, ["platform.world.kind=L", "platform.world.turn_deg=135"], 11.0
+    )
+    both = [
+        (c, ahead)
+        for _, r, _ in corner
+        if (c := r["c"].value) is not None and c < 7.0 and (ahead := crossing_time(r)) is not None
+    ]
+    assert len(both) >= 4
+    assert all(abs(ahead - c) <= 0.1 * c for c, ahead in both)
+
+
+@pytest.mark.parametrize("turn", ["left", "right"])
+def test_sim_fit_ahead_and_along_wall_take_a_sharp_corner_without_the_centre(
+    registry: Registry, tmp_path: Path, turn: str
+) -> None:
+    """On the realistic texture the centre ROI is empty most of the way into a 135
+    degree corner: the fitted crossing classes the turn where the other cues read a
+    corridor, and the wall along the path on the closed side gives the corner's way."""
+    from tauframe.core.classify import classify
+    from tauframe.core.direction import along_wall
+
+    sets = ["platform.world.kind=L", "platform.world.turn_deg=135", f"platform.world.turn={turn}"]
+    cfg, views = windows(registry, tmp_path, [*sets, "platform.texture.kind=realistic"], 11.0)
+    assert cfg.fit_ahead  # navigate.yaml's
+    plain = cfg.model_copy(update={"fit_ahead": False})
+    way = 1.0 if turn == "left" else -1.0
+    before = [r for _, r, x in views if x < 10.5]
+    assert not any(classify(r, cfg) == "turn" for _, r, x in views if x < 7.5)
+    gained = [r for r in before if classify(r, cfg) == "turn" and classify(r, plain) != "turn"]
+    assert gained, "the fitted crossing classed no turn the other cues missed"
+    turns = [r for r in before if classify(r, cfg) == "turn"]
+    assert all(along_wall(r, cfg) in (way, None) for r in turns)
+    assert sum(along_wall(r, cfg) == way for r in turns) >= 2
