@@ -27,7 +27,9 @@ def along_wall(readings: Readings, cfg: Classify) -> float | None:
     the yaw: a wall ahead yawed 0.06 rad reads a few per cent farther on the side
     yawed towards, which is where the pair comparisons turned (issue 12, every world
     kind, seed 6106: 23 of 111 directions at a corner wrong; this cue fired on 23 of
-    the 111, right on all 23, 5 of them where the rules had been wrong)."""
+    the 111, right on all 23, 5 of them where the rules had been wrong). The caller
+    does not ask it when the turn avoids a near surface: then the far side's wall
+    runs along the path too (``choose_direction``'s ``avoid``)."""
     found = []
     for side, names in ((1.0, cfg.left or []), (-1.0, cfg.right or [])):
         r = readings.get(names[-1]) if names else None
@@ -36,6 +38,12 @@ def along_wall(readings: Readings, cfg: Classify) -> float | None:
         if r.wall.side == side and abs(r.wall.bearing) < ALONG_RAD:
             found.append(side)
     return -found[0] if len(found) == 1 else None
+
+
+def nearest(readings: Readings, names: list[str] | None) -> float | None:
+    """The smallest usable tau of ``names`` (one side's ROIs), or None."""
+    taus = [v for n in names or [] if (v := usable(readings, n)) is not None]
+    return min(taus) if taus else None
 
 
 def one_outer_empty(readings: Readings, pairs: list[tuple[str, str]]) -> float | None:
@@ -109,8 +117,8 @@ def open_side(
             return 1.0 if has_left else -1.0
         return -1.0 if has_left else 1.0
     if has_left and has_right:  # both read, but not in a mirrored pair
-        near_l = min(v for n in cfg.left or [] if (v := usable(readings, n)) is not None)
-        near_r = min(v for n in cfg.right or [] if (v := usable(readings, n)) is not None)
+        near_l, near_r = nearest(readings, cfg.left), nearest(readings, cfg.right)
+        assert near_l is not None and near_r is not None  # both sides read
         if max(near_l, near_r) >= NEARER * min(near_l, near_r):
             return 1.0 if near_l > near_r else -1.0
         side = one_outer_empty(readings, pairs)

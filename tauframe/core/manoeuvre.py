@@ -200,7 +200,7 @@ def choose_direction(
 ) -> float:
     """A new manoeuvre's direction, +1 left or -1 right, in order: with
     ``commit.along_wall``, unless the manoeuvre ``avoid``s a near surface
-    (``commit.near_m``: away from it is ``open_side``'s), away from the one side
+    (``close``: away from it is ``open_side``'s), away from the one side
     whose outer ROI still sees a wall running along the path
     (``direction.along_wall``); the last manoeuvre's, if it ended within
     ``continue_s`` having turned less than ``continue_max_rad`` (a corner taken in
@@ -212,8 +212,8 @@ def choose_direction(
     c = config.commit
     recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
     if c.along_wall and not avoid:
-        # yawed 0.3 rad at a wall 0.5 m away, the start's near turn saw the far wall
-        # along the path and turned into the near one (5 of 11 first decisions)
+        # yawed 0.3 rad at a wall 0.5 m away, the start's turn saw the far wall along
+        # the path and turned into the near one (5 of 11 first decisions)
         side = along_wall(readings, config.classify)
         if side is not None:
             return side
@@ -311,6 +311,20 @@ def near(readings: Readings, config: SupervisorConfig, speed: float) -> bool:
     need = config.commit.near_m
     room = inner_room(readings, config, speed)
     return need is not None and room is not None and room < need
+
+
+def close(readings: Readings, config: SupervisorConfig, speed: float) -> bool:
+    """The inner ROIs see a surface nearer than ``commit.near_m`` or, with an
+    approach, than ``approach_m``: a turn from here avoids it, it is not a corner
+    approached from afar, and its way is away from it (``choose_direction``'s
+    ``avoid``). An off-centre start yawed 0.3 rad at its wall saw it 0.85 m ahead
+    (just past ``near_m``), classed "turn" by the centre's tau, and ``along_wall``
+    turned it towards the near wall, because the far one runs along the path (S,
+    skid-steer, 3.0 m, 0.9 m / 0.3 rad off, seed 6106: a collision at 1.3 s)."""
+    c = config.commit
+    limit = max(c.near_m or 0.0, c.approach_m or 0.0)
+    room = inner_room(readings, config, speed)
+    return room is not None and room < limit
 
 
 def bend(

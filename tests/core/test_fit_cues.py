@@ -54,7 +54,7 @@ def test_along_wall_is_the_side_away_from_the_wall_still_along_the_path() -> Non
                        fr=frontal("fr", 3.7))  # fmt: skip
     assert abs(left_closed["fl"].wall.bearing) < 0.1  # type: ignore[union-attr]
     assert along_wall(left_closed, CFG) == -1.0
-    right_closed = view(fl=frontal("fl", 3.7), fr=seen("fr", -0.05, -1.5))
+    right_closed = view(fl=frontal("fl", 3.7), fr=seen("fr", -0.05, -1.5, 1.0))
     assert along_wall(right_closed, CFG) == 1.0
     # both along (a corridor) or neither (a frontal wall, a T): no say
     assert along_wall(view(fl=seen("fl", 0.0, 1.5), fr=seen("fr", 0.0, -1.5)), CFG) is None
@@ -65,9 +65,10 @@ def test_along_wall_is_the_side_away_from_the_wall_still_along_the_path() -> Non
 
 def test_choose_direction_along_wall_comes_before_the_yawed_taus() -> None:
     # the frontal wall reads farther on the left (a yaw), but the left wall runs on
-    readings = view(fl=seen("fl", 0.05, 1.5), l=frontal("l", 3.9), c=frontal("c", 3.8),
-                    r=frontal("r", 3.6), fr=frontal("fr", 3.5))  # fmt: skip
-    readings["fl"] = RoiReading("fl", 4.2, 30, readings["fl"].wall)
+    # the inner pair reads 10 % farther on the left (a yaw), the right outer ROI empty
+    readings = view(fl=seen("fl", 0.05, 1.5, 1.0), l=frontal("l", 3.95), c=frontal("c", 3.8),
+                    r=frontal("r", 3.2))  # fmt: skip
+    readings["fl"] = RoiReading("fl", 3.0, 30, readings["fl"].wall)
     base = {"classify": SIDES}
     plain = SupervisorConfig.model_validate(base)
     cued = SupervisorConfig.model_validate({**base, "commit": {"along_wall": True}})
@@ -178,3 +179,15 @@ def test_a_near_turn_avoids_the_near_wall_whatever_the_far_wall_runs_along() -> 
     sup.heading.value, sup._v = 0.0, 0.5
     assert sup.decide(0.4, start, "act").env == "turn"  # l within near_m
     assert sup.manoeuvre is not None and sup.manoeuvre.direction == -1.0
+
+
+def test_a_turn_with_the_wall_ahead_within_the_approach_avoids_it() -> None:
+    # a start yawed at its near left wall, the centre within turn_tau_s (classed "turn"
+    # by it, not by near_m): 0.85 m of room, less than an approach ends at
+    start = view(l=seen("l", 0.3, 0.4), c=frontal("c", 2.5), r=seen("r", 0.0, -2.5),
+                 fr=seen("fr", 0.0, -2.5))  # fmt: skip
+    sup = supervisor(classify={**SIDES, "turn_tau_s": 4.0},
+                     commit={"along_wall": True, "near_m": 0.5, "approach_m": 2.0})  # fmt: skip
+    sup.heading.value, sup._v = 0.0, 0.5
+    assert sup.decide(0.4, start, "act").env == "turn"
+    assert sup.approach.direction == -1.0  # away from the near left wall
