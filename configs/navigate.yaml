@@ -63,7 +63,8 @@
 # away from the side whose outer ROI still sees its wall along the path
 # (commit.along_wall); a turn met at an angle ends once turned by the wall's angle
 # (commit.fit_target), and is not carried on into a wall that converges on its side;
-# the single-wall set point is at least 1 m along the ROI's ray (c_min_m).
+# the single-wall set point is at least 1 m along the ROI's ray (c_min_m). Every world
+# kind, fresh seeds 6106 + 6107: 239 -> 261 of 312.
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
