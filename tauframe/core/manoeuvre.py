@@ -20,7 +20,7 @@ from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History, inner, usable
 from tauframe.core.direction import along_wall, open_side, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
-from tauframe.core.wallfit import wall_bearing
+from tauframe.core.wallfit import crossing, wall_bearing
 
 
 def wrap(a: float) -> float:
@@ -253,9 +253,9 @@ def converging(readings: Readings, side: float) -> bool:
     skid-steer, 3.0 m, 0.9 m / 0.3 rad off, seed 6106: the fits read the right wall
     vanishing 0.54, 0.58 and 0.88 rad to the left, heading -0.31, -0.63, -0.88).
     At an L taken in two goes the wall on the turn's side is the new leg's inner one,
-    which diverges; a wall that is not followable (``MAX_BEARING``) is not read."""
-    bearing = wall_bearing(readings, side)
-    return bearing is not None and -side * bearing >= CONVERGING_RAD
+    which diverges; a wall that is not followable (``MAX_BEARING``) is not read. It is
+    ``wallfit.crossing`` with a larger margin."""
+    return crossing(readings, side, CONVERGING_RAD)
 
 
 def fitted_target(readings: Readings, direction: float) -> float | None:

@@ -112,7 +112,6 @@ class Supervisor:
         self._last_h: float | None = None  # the measured heading at the last decision
         self._wall_env, self._wall_run = "", 0  # the last raw class and its run length
         self._both_seen = False  # a decision has classed "corridor" (both sides seen)
-        self._close = False  # this decision sees a surface nearer than an approach ends at
         #: a stabilised camera's heading relative to the body (tauframe/core/gaze.py),
         #: passed to the laws as ``state.extras["camera_pan"]``; None: a fixed camera
         self.camera_pan: float | None = None
@@ -184,8 +183,9 @@ class Supervisor:
             if env == "turn" or self.approach.active:
                 if not self.approach.active:  # chosen once, when the turn is classified
                     o, e = self._opened, self._ended
+                    avoid = close(readings, self.config, self._v)  # a near surface, not a corner
                     self.approach.direction = choose_direction(
-                        t, o, e, readings, hist, self.config, avoid=self._close
+                        t, o, e, readings, hist, self.config, avoid=avoid
                     )
                 ended = None if self._ended is None else self._ended[0]
                 step = self.approach.step(t, env, readings, self.config, self._v, ended)
@@ -330,7 +330,6 @@ class Supervisor:
         raw = self._gate_wall(raw)
         if raw in ("corridor", "wall_left", "wall_right") and near(readings, self.config, self._v):
             raw = "turn"
-        self._close = close(readings, self.config, self._v)
         env = self.commit(t, raw, readings, hist)
         law = self.select(env, t)
         self._last_readings, self._last_env, self._last_t = readings, env, t

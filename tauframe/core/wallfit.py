@@ -207,13 +207,13 @@ def fitted_side(
     return side
 
 
-def crossing(readings: Readings, side: float) -> bool:
+def crossing(readings: Readings, side: float, least: float = CROSSING_RAD) -> bool:
     """Whether the wall fitted on ``side`` is seen across the image centre: then it
-    converges and vanishes on the other side, at least ``CROSSING_RAD`` from the
-    heading (a wall can show on the far side of the centre only so; a fit that puts
+    converges and vanishes on the other side, at least ``least`` (``CROSSING_RAD``)
+    from the heading (a wall can show on the far side of the centre only so; a fit that puts
     the wall across without that is a noisy sign)."""
     bearing = wall_bearing(readings, side)
-    return bearing is not None and -side * bearing >= CROSSING_RAD
+    return bearing is not None and -side * bearing >= least
 
 
 #: crossing_time: a fit whose wall vanishes at least this far from the heading runs
