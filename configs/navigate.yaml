@@ -102,7 +102,7 @@ supervisor:
   classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3, fit_ahead: true}
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
-           speed: 0.3, memory_s: 10.0, exit_on: room,
+           speed: 0.3, memory_s: 10.0, forget_open_s: 1.0, exit_on: room,
            free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5, fit_target: true,
            along_wall: true}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.7}

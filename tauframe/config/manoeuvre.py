@@ -77,6 +77,12 @@ class Commit(Strict):
         " opened; remembered for memory_s, it chooses the direction; null: off",
     )
     memory_s: float = Field(6.0, gt=0.0, description="how long an opening is remembered")
+    forget_open_s: float | None = Field(
+        None,
+        ge=0.0,
+        description="an opening this old or older is forgotten when its side's outer ROI"
+        " fits a wall on that side along the path (the wall did not end); null: kept",
+    )
     continue_s: float = Field(
         3.0, ge=0.0, description="a turn within this of the last one's end: the same way"
     )

@@ -30,14 +30,18 @@ def along_wall(readings: Readings, cfg: Classify) -> float | None:
     the 111, right on all 23, 5 of them where the rules had been wrong). The caller
     does not ask it when the turn avoids a near surface: then the far side's wall
     runs along the path too (``choose_direction``'s ``avoid``)."""
-    found = []
-    for side, names in ((1.0, cfg.left or []), (-1.0, cfg.right or [])):
-        r = readings.get(names[-1]) if names else None
-        if r is None or r.wall is None or usable(readings, r.name) is None:
-            continue
-        if r.wall.side == side and abs(r.wall.bearing) < ALONG_RAD:
-            found.append(side)
+    found = [side for side in (1.0, -1.0) if closed(readings, cfg, side)]
     return -found[0] if len(found) == 1 else None
+
+
+def closed(readings: Readings, cfg: Classify, side: float) -> bool:
+    """Whether ``side``'s (+1 left, -1 right) outermost ROI has a reading whose plane
+    fit puts a wall on that side within ``ALONG_RAD`` of the heading."""
+    names = (cfg.left if side > 0 else cfg.right) or []
+    r = readings.get(names[-1]) if names else None
+    if r is None or r.wall is None or usable(readings, r.name) is None:
+        return False
+    return r.wall.side == side and abs(r.wall.bearing) < ALONG_RAD
 
 
 def nearest(readings: Readings, names: list[str] | None) -> float | None:

@@ -30,8 +30,6 @@ from tauframe.core.classify import (
     average_readings,
     classify,
     free_distance,
-    rose,
-    uniform,
     usable,
 )
 from tauframe.core.clock import SenseActClock
@@ -49,6 +47,7 @@ from tauframe.core.manoeuvre import (
     near,
     room_ahead,
 )
+from tauframe.core.openings import Openings
 from tauframe.core.stages import Controller
 from tauframe.core.types import Command, ControlState, Motion, Readings
 from tauframe.core.window import ReadingWindow
@@ -105,7 +104,7 @@ class Supervisor:
         self._seen: Readings | None = None  # the last readings that were not blind
         self._free_m = math.inf  # how far ahead they showed free space
         self._turned_to: float | None = None  # the direction of the last manoeuvre
-        self._opened: dict[str, float] = {}  # side -> when its wall was last seen to end
+        self.openings = Openings()  # where the side walls were seen to end
         self._ended: tuple[float, float, float | None] | None = None  # when, way, how far
         self._exits = 0  # decisions in a row that would end the manoeuvre
         self.approach = Approach()  # a classified turn driven towards (commit.approach_m)
@@ -169,20 +168,11 @@ class Supervisor:
             still = c.rise_max_turn_rad is None or h is None or self._last_h is None
             if not still and abs(h - self._last_h) < c.rise_max_turn_rad:  # type: ignore[operator]
                 still = True  # a rise while the heading changed is the view moving, not a wall
-            if c.open_rise is not None and not self._at_rest() and still:
-                # a rise to a uniform view is the outer ROI finding the wall ahead, unless
-                # the other side has just opened too (a T: both see its far wall then)
-                # (both in the same window: a T, whichever side is looked at first)
-                flat_view = uniform(readings, self.config.classify)
-                sides = rose(readings, self.config.classify, hist, c.open_rise)
-                for side in sides:
-                    other = self._opened.get("right" if side == "left" else "left")
-                    tie = len(sides) == 2 or (other is not None and t - other <= c.tie_s)
-                    if not flat_view or tie:
-                        self._opened[side] = t
+            record = not self._at_rest() and still
+            self.openings.observe(t, readings, hist, self.config, record)
             if env == "turn" or self.approach.active:
                 if not self.approach.active:  # chosen once, when the turn is classified
-                    o, e = self._opened, self._ended
+                    o, e = self.openings.sides, self._ended
                     avoid = close(readings, self.config, self._v)  # a near surface, not a corner
                     self.approach.direction = choose_direction(
                         t, o, e, readings, hist, self.config, avoid=avoid
@@ -194,7 +184,8 @@ class Supervisor:
                 if step == "start":
                     d = self.approach.direction
                     aim = fitted_target(readings, d) if c.fit_target else None
-                    self.manoeuvre, self._opened = Manoeuvre(t, h, d, aim), {}
+                    self.manoeuvre = Manoeuvre(t, h, d, aim)
+                    self.openings.clear()
                     self.blind.came_along = (
                         self.blind.course if self.blind.course is not None else h
                     )

@@ -31,7 +31,7 @@ def test_a_rise_while_the_heading_changes_is_not_an_opening() -> None:
         sup._last_readings, sup._last_h, sup.heading.value = CORRIDOR, 0.0, turned
         sup._v = 1.0
         sup.commit(1.0, "corridor", side_opened("left"), History(CORRIDOR, 0.65))
-        assert ("left" in sup._opened) is recorded
+        assert ("left" in sup.openings.sides) is recorded
 
 
 def test_a_completed_turn_is_not_continued_into_the_next_corner() -> None:
@@ -119,7 +119,7 @@ def test_both_outer_rois_rising_into_a_uniform_view_in_one_window_is_a_t() -> No
     sup._last_readings, sup._v = rd(2.6, 6.6, 6.6, 6.9, 2.6), 1.0
     both = rd(6.1, 6.2, 6.8, 6.1, 6.1)  # uniform: the T's far wall through both openings
     sup.commit(1.0, "corridor", both, History(rd(2.6, 6.6, 6.6, 6.9, 2.6), 0.65))
-    assert set(sup._opened) == {"left", "right"}
+    assert set(sup.openings.sides) == {"left", "right"}
 
 
 def test_a_t_reading_gives_way_to_clearly_more_room_on_one_side() -> None:
