@@ -65,10 +65,9 @@ class Openings:
         a wall's real end the outer ROI keeps looking through the opening until the
         robot turns, at a far wall across the way or at nothing; just after the rise it
         may still hold features of the wall's last metre, hence the age. Replayed over
-        the committed turns of every world kind (seeds 6106 and 6107, before any
-        decision changed), the directions chosen near a corner went from 34 wrong of
-        239 to 26 of 239 with 1 s; 26 with 0.5 s, 29 with 1.5 s, 31 with 2 s."""
+        the committed turns of every world kind (seeds 6106 and 6107, each call before
+        the replay's first changed decision), the directions chosen near a corner went
+        from 34 wrong of 239 to 26 of 236 with 1 s (0.5 s: 27; 1.5 s: 29; 2 s: 31)."""
         for side, when in list(self.sides.items()):
             if t - when >= age_s and closed(readings, cfg, 1.0 if side == "left" else -1.0):
                 del self.sides[side]
-

@@ -1,0 +1,89 @@
+"""The opening memory (``tauframe/core/openings.py``): an opening is forgotten when its
+side's outer ROI fits the wall along the path again (``commit.forget_open_s``; issue
+12, fresh seeds 6106/6107)."""
+
+from __future__ import annotations
+
+from core.test_fit_cues import CFG, frontal, seen, view
+from core.test_manoeuvre import CORRIDOR, SIDES
+
+from tauframe.config.settings import SupervisorConfig
+from tauframe.core.classify import History
+from tauframe.core.direction import closed
+from tauframe.core.openings import Openings
+from tauframe.core.types import RoiReading, WallFit
+
+
+def config(**commit: object) -> SupervisorConfig:
+    return SupervisorConfig.model_validate(
+        {"classify": {**SIDES, "turn_tau_s": 4.0}, "commit": {"open_rise": 0.6, **commit}}
+    )
+
+
+def risen(side: str) -> dict[str, RoiReading]:
+    """The outer ROI of ``side`` reading twice the corridor's tau, with no plane fit
+    (few features left in it): a rise, real or not."""
+    out = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    name = "fl" if side == "left" else "fr"
+    out[name] = RoiReading(name, 2.0 * float(out[name].value or 0.0), 8, None)
+    return out
+
+
+def test_closed_is_an_outer_roi_fitting_its_own_wall_along_the_path() -> None:
+    along = view(fl=seen("fl", 0.05, 1.9, 1.0), fr=frontal("fr", 3.0))
+    assert closed(along, CFG, 1.0) and not closed(along, CFG, -1.0)
+    # the wall yawed 0.4 rad off the path, or a fit on the other side: not closed
+    assert not closed(view(fl=seen("fl", 0.4, 1.9, 1.0)), CFG, 1.0)
+    right_wall = RoiReading("fl", 3.0, 30, WallFit(0.01, 0.5))  # nearest on the right
+    assert right_wall.wall is not None and right_wall.wall.side == -1.0
+    assert not closed(view(fl=right_wall), CFG, 1.0)
+
+
+def test_openings_forget_a_side_whose_wall_is_fitted_along_the_path_again() -> None:
+    cfg = config(forget_open_s=1.0)
+    mem = Openings()
+    corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    hist = History(corridor, 0.65)
+    mem.observe(3.0, risen("right"), hist, cfg)
+    assert set(mem.sides) == {"right"}
+    # 0.65 s on, the right outer ROI fits its wall along the path: too soon to judge
+    mem.observe(3.65, corridor, History(risen("right"), 0.65), cfg)
+    assert set(mem.sides) == {"right"}
+    # 1 s or more after the rise: the wall did not end; forgotten
+    mem.observe(4.3, corridor, History(corridor, 0.65), cfg)
+    assert mem.sides == {}
+
+
+def test_openings_keep_a_side_that_still_looks_through_its_opening() -> None:
+    for forget in (None, 1.0):
+        mem = Openings()
+        cfg = config(forget_open_s=forget)
+        corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+        mem.observe(3.0, risen("left"), History(corridor, 0.65), cfg)
+        # the left outer ROI now sees the far wall across the way, the right its wall
+        past = view(fl=frontal("fl", 6.0), fr=seen("fr", 0.0, -1.9, 1.0))
+        for k in range(1, 6):
+            mem.observe(3.0 + 0.65 * k, past, History(past, 0.65), cfg)
+        assert set(mem.sides) == {"left"}
+        # without the setting even the wall fitted along again is kept
+        mem.observe(7.0, corridor, History(past, 0.65), cfg)
+        assert (set(mem.sides) == {"left"}) is (forget is None)
+
+
+def test_openings_are_not_recorded_when_the_supervisor_says_so() -> None:
+    mem = Openings()
+    corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    mem.observe(3.0, risen("left"), History(corridor, 0.65), config(), record=False)
+    assert mem.sides == {}
+
+
+def test_forget_open_s_replaces_a_stale_rise_in_the_supervisor() -> None:
+    from core.test_manoeuvre import supervisor
+
+    sup = supervisor(commit={"open_rise": 0.6, "forget_open_s": 1.0})
+    sup._v = 1.0
+    corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    sup.commit(3.0, "corridor", risen("right"), History(CORRIDOR, 0.65))
+    assert "right" in sup.openings.sides
+    sup.commit(4.3, "corridor", corridor, History(corridor, 0.65))
+    assert "right" not in sup.openings.sides
