@@ -65,6 +65,9 @@
 # (commit.fit_target), and is not carried on into a wall that converges on its side;
 # the single-wall set point is at least 1 m along the ROI's ray (c_min_m). Every world
 # kind, fresh seeds 6106 + 6107: 239 -> 261 of 312.
+# An opening is forgotten when, a second or more after its rise, that side's outer ROI
+# fits its wall along the path again (commit.forget_open_s): on sparse walls a rise of
+# a few features chose corners 6 s later. Seeds 6106 + 6107: 261 -> 265 of 312.
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0

@@ -206,7 +206,8 @@ def choose_direction(
     ``continue_s`` having turned less than ``continue_max_rad`` (a corner taken in
     two goes, not the next corner of an S), unless the wall ahead is on that side
     and converges (``converging``: then the other way); a side whose wall was seen
-    to end (``opened``: side -> when) within ``memory_s``, both within ``tie_s`` of
+    to end (``opened``: side -> when, ``openings.Openings``) within ``memory_s``
+    and not forgotten since (``forget_open_s``), both within ``tie_s`` of
     each other a T (``prefer``), else the latest; else ``open_side`` of the
     readings."""
     c = config.commit

@@ -14,6 +14,9 @@ from tauframe.core.classify import History, rose, uniform
 from tauframe.core.direction import closed
 from tauframe.core.types import Readings
 
+#: a side's name as the sign the direction rules use (+1 left)
+SIGN = {"left": 1.0, "right": -1.0}
+
 
 class Openings:
     """``sides``: side ("left", "right") -> when its wall was last seen to end."""
@@ -22,6 +25,7 @@ class Openings:
         self.sides: dict[str, float] = {}
 
     def clear(self) -> None:
+        """At a manoeuvre's start: its evidence has been used."""
         self.sides = {}
 
     def observe(
@@ -32,13 +36,15 @@ class Openings:
         config: SupervisorConfig,
         record: bool = True,
     ) -> None:
-        """Forget the openings this decision contradicts, then, if ``record`` (the
-        supervisor's: moving, and not turning), record its rises.
+        """Forget the openings this decision contradicts (whatever ``record``), then,
+        if ``record`` (the supervisor's: moving, and not turning), record its rises.
 
         A rise to a uniform view is the outer ROI finding the wall ahead, not an
         opening, unless the other side has just opened too (a T: both see its far
         wall then), or both rose in this window (a T, whichever side is looked at
-        first)."""
+        first). The forgetting comes first, so a side forgotten here is no tie for
+        the other side's rise: that side's outer ROI sees its wall along the path
+        again, which a T's does not."""
         c = config.commit
         if c.forget_open_s is not None:
             self.forget_closed(t, readings, config.classify, c.forget_open_s)
@@ -58,16 +64,13 @@ class Openings:
         (``closed``): the wall did not end.
 
         Why: on sparse walls a window's median jumps when a few features leave the
-        ROI, and such a rise was remembered for ``memory_s`` (10 s in navigate.yaml)
-        and chose the turn. A 135 degree corner to the left was turned right on a rise
-        of the right outer ROI 5.8 s before, while that ROI still fitted the right
-        wall along the path (skid-steer, posters, 3.85 m, seed 6106: a collision). Past
-        a wall's real end the outer ROI keeps looking through the opening until the
-        robot turns, at a far wall across the way or at nothing; just after the rise it
-        may still hold features of the wall's last metre, hence the age. Replayed over
-        the committed turns of every world kind (seeds 6106 and 6107, each call before
-        the replay's first changed decision), the directions chosen near a corner went
-        from 34 wrong of 239 to 26 of 236 with 1 s (0.5 s: 27; 1.5 s: 29; 2 s: 31)."""
+        ROI, and such a rise was remembered for ``memory_s`` and chose the turn, as
+        late as 6 s on (docs/control.md, "Why an opening is forgotten", with the
+        replayed figures). Past a wall's real end the outer ROI keeps looking through
+        the opening until the robot turns, at a far wall across the way or at
+        nothing; just after the rise it may still hold features of the wall's last
+        metre, hence the age. Decision times carry float error (4.3 - 3.0 <
+        1.3), hence the 1e-9."""
         for side, when in list(self.sides.items()):
-            if t - when >= age_s and closed(readings, cfg, 1.0 if side == "left" else -1.0):
+            if t - when >= age_s - 1e-9 and closed(readings, cfg, SIGN[side]):
                 del self.sides[side]

@@ -5,7 +5,7 @@ side's outer ROI fits the wall along the path again (``commit.forget_open_s``; i
 from __future__ import annotations
 
 from core.test_fit_cues import CFG, frontal, seen, view
-from core.test_manoeuvre import CORRIDOR, SIDES
+from core.test_manoeuvre import SIDES, supervisor
 
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History
@@ -70,20 +70,34 @@ def test_openings_keep_a_side_that_still_looks_through_its_opening() -> None:
         assert (set(mem.sides) == {"left"}) is (forget is None)
 
 
-def test_openings_are_not_recorded_when_the_supervisor_says_so() -> None:
-    mem = Openings()
+def test_openings_are_not_recorded_but_still_forgotten_when_the_supervisor_says_so() -> None:
     corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    mem = Openings()
     mem.observe(3.0, risen("left"), History(corridor, 0.65), config(), record=False)
+    assert mem.sides == {}
+    # recorded while moving; then, turning (record False), the wall is along again
+    cfg = config(forget_open_s=1.0)
+    mem.observe(3.0, risen("right"), History(corridor, 0.65), cfg)
+    assert set(mem.sides) == {"right"}
+    mem.observe(4.3, corridor, History(corridor, 0.65), cfg, record=False)
     assert mem.sides == {}
 
 
-def test_forget_open_s_replaces_a_stale_rise_in_the_supervisor() -> None:
-    from core.test_manoeuvre import supervisor
-
-    sup = supervisor(commit={"open_rise": 0.6, "forget_open_s": 1.0})
-    sup._v = 1.0
+def test_forget_open_s_drops_a_stale_rise_before_the_direction_is_chosen() -> None:
+    """The supervisor's memory: a rise on the right, then the right outer ROI fitting
+    its wall along the path, then a corner whose taus favour nothing: with the
+    setting the turn's way is not the stale rise's (right) but ``prefer`` (left)."""
+    corner = view(fl=frontal("fl", 3.0), l=frontal("l", 3.0), c=frontal("c", 2.5),
+                  r=frontal("r", 3.0), fr=frontal("fr", 3.0))  # fmt: skip
     corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
-    sup.commit(3.0, "corridor", risen("right"), History(CORRIDOR, 0.65))
-    assert "right" in sup.openings.sides
-    sup.commit(4.3, "corridor", corridor, History(corridor, 0.65))
-    assert "right" not in sup.openings.sides
+    for forget, expected in ((None, -1.0), (1.0, 1.0)):
+        sup = supervisor(commit={"open_rise": 0.6, "forget_open_s": forget})
+        sup._v = 1.0
+        sup.commit(3.0, "corridor", risen("right"), History(corridor, 0.65))
+        assert "right" in sup.openings.sides
+        sup.commit(4.3, "corridor", corridor, History(corridor, 0.65))
+        assert ("right" in sup.openings.sides) is (forget is None)
+        sup.commit(4.95, "turn", corner, History(corridor, 0.65))
+        assert sup.approach.direction == expected or (
+            sup.manoeuvre is not None and sup.manoeuvre.direction == expected
+        )
