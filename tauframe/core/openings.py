@@ -14,8 +14,9 @@ from tauframe.core.classify import History, rose, uniform
 from tauframe.core.direction import closed
 from tauframe.core.types import Readings
 
-#: a side's name as the sign the direction rules use (+1 left)
+#: a side's name as the sign the direction rules use (+1 left), and the other side
 SIGN = {"left": 1.0, "right": -1.0}
+OTHER = {"left": "right", "right": "left"}
 
 
 class Openings:
@@ -53,7 +54,7 @@ class Openings:
         flat_view = uniform(readings, config.classify)
         sides = rose(readings, config.classify, hist, c.open_rise)
         for side in sides:
-            other = self.sides.get("right" if side == "left" else "left")
+            other = self.sides.get(OTHER[side])
             tie = len(sides) == 2 or (other is not None and t - other <= c.tie_s)
             if not flat_view or tie:
                 self.sides[side] = t
