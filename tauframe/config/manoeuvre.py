@@ -34,6 +34,14 @@ class Blind(Strict):
         " of a side): an outer ROI sees the side, not the way ahead (true: no creep"
         " on a view of the side wall alone)",
     )
+    wall_margin_m: float | None = Field(
+        None,
+        gt=0.0,
+        description="no creep that comes within this of a wall a plane fit showed the robot"
+        " heading into within wall_keep_s, tracked in odometry (tauframe/core/wallmemory.py);"
+        " needs a measured heading; null: off",
+    )
+    wall_keep_s: float = Field(3.0, gt=0.0, description="how long such a wall is remembered")
     rotate_u: float = Field(0.5, gt=0.0, description="recover: turn rate in place, rad/s")
     rotate_rad: float = Field(
         0.8, gt=0.0, description="recover: rotate at least this far before creeping"

@@ -72,7 +72,9 @@ def open_side(
 ) -> float:
     """Which way to turn, +1 left or -1 right, chosen once per manoeuvre.
 
-    In order: the outermost mirrored pair that both have a reading, if they differ by
+    In order: a sharp corner's shape (``sharp_corner``); one outer ROI empty and the
+    other looking through an opening (``through_opening``); the outermost mirrored
+    pair that both have a reading, if they differ by
     ``OUTER_MARGIN`` of their sum; the mirrored pairs together (turn towards the larger
     taus: the side that is farther away); a side that emptied since the last decision
     (its wall ended); a side with no reading while the other has one (nothing close
@@ -92,6 +94,9 @@ def open_side(
     sharp = sharp_corner(readings, cfg)
     if sharp is not None:
         return sharp
+    through = through_opening(readings, cfg)
+    if through is not None:
+        return through
     pairs = list(zip(cfg.left or [], cfg.right or [], strict=False))
     for ln, rn in reversed(pairs):  # the outermost pair that both read
         lv, rv = usable(readings, ln), usable(readings, rn)
@@ -131,6 +136,42 @@ def open_side(
     if total > 0.0 and score != 0.0:
         return 1.0 if score > 0 else -1.0
     return 1.0 if prefer == "left" else -1.0
+
+
+def through_opening(readings: Readings, cfg: Classify) -> float | None:
+    """+1 / -1 when every inner mirrored pair reads, exactly one outermost ROI reads, and
+    it reads at least as far as the centre (``OPEN_AHEAD`` to ``OPEN_AHEAD_MAX`` x): it
+    looks through an opening at the new leg's far wall; None otherwise.
+
+    Why: a side wall in an outer ROI (26-43 degrees off the axis for the paper's five)
+    lies at most (w/2) / tan(26 deg), about 2 half-widths, ahead, nearer than the wall
+    ahead that the centre reads when a turn is classified (3.5-4 s at 1 m/s), and its
+    median nearer still. The other outer ROI being empty says little — a featureless
+    closed wall leaves it so — and ``one_outer_empty`` read it as the opening.
+    Replayed on the decisions near a corner of the robustness suite's seed 4000 (nine
+    corner worlds) and of every world kind's seeds 6106 and 6107, the reading side was
+    the open one in all 13 such views away from a T (at a T both are; 3 of 6 were the
+    branch asked for); the rule changed 7 choices, 6 to the corner's way, 1 T branch
+    away from it. At 0.96 x (an S's second corner, seed 6104) the reading side was
+    the closed one, hence 1.0. Above 2 x the view is not of the wall ahead (robots
+    yawed 2 rad mid-turn: open and closed sides alike); with an inner ROI empty too
+    the view is of something near, not of a corner (an obstacle on one side)."""
+    left, right = cfg.left or [], cfg.right or []
+    if not left or not right:
+        return None
+    lo, ro, c = (usable(readings, n) for n in (left[-1], right[-1], cfg.centre))
+    if c is None or (lo is None) == (ro is None):
+        return None
+    inner = list(zip(left[:-1], right[:-1], strict=False))
+    if not inner or any(
+        usable(readings, a) is None or usable(readings, b) is None for a, b in inner
+    ):
+        return None  # an inner ROI empty too: not one outer ROI's view
+    seen = lo if lo is not None else ro
+    assert seen is not None
+    if not OPEN_AHEAD * c <= seen <= OPEN_AHEAD_MAX * c:
+        return None
+    return 1.0 if lo is not None else -1.0
 
 
 def sharp_corner(readings: Readings, cfg: Classify) -> float | None:
@@ -183,6 +224,10 @@ SHARP_SLOPE = 1.3
 SHARP_OUTER = 2.0
 #: sharp_corner: the far inner ROI at most this many times the centre
 SHARP_AHEAD = 1.5
+#: through_opening: the one outer ROI that reads, at least this many times the centre
+OPEN_AHEAD = 1.0
+#: through_opening: and at most this many times
+OPEN_AHEAD_MAX = 2.0
 #: open_side: the seen side reads at least this many times the centre's tau
 SEEN_FARTHER = 1.5
 #: open_side: the outermost pair decides when it differs by this fraction of its sum

@@ -50,6 +50,8 @@ from tauframe.core.manoeuvre import (
 from tauframe.core.openings import Openings
 from tauframe.core.stages import Controller
 from tauframe.core.types import Command, ControlState, Motion, Readings
+from tauframe.core.wallgate import WallGate
+from tauframe.core.wallmemory import WallMemory
 from tauframe.core.window import ReadingWindow
 
 __all__ = ["ENVIRONMENTS", "Decision", "Supervisor", "average_readings", "classify", "usable"]
@@ -103,14 +105,15 @@ class Supervisor:
         self.blind = BlindFallback(config)
         self._seen: Readings | None = None  # the last readings that were not blind
         self._free_m = math.inf  # how far ahead they showed free space
+        b = config.blind
+        self.walls = None if b.wall_margin_m is None else WallMemory(b.wall_margin_m, b.wall_keep_s)
         self._turned_to: float | None = None  # the direction of the last manoeuvre
         self.openings = Openings()  # where the side walls were seen to end
         self._ended: tuple[float, float, float | None] | None = None  # when, way, how far
         self._exits = 0  # decisions in a row that would end the manoeuvre
         self.approach = Approach()  # a classified turn driven towards (commit.approach_m)
         self._last_h: float | None = None  # the measured heading at the last decision
-        self._wall_env, self._wall_run = "", 0  # the last raw class and its run length
-        self._both_seen = False  # a decision has classed "corridor" (both sides seen)
+        self.wall_gate = WallGate(config.classify)
         #: a stabilised camera's heading relative to the body (tauframe/core/gaze.py),
         #: passed to the laws as ``state.extras["camera_pan"]``; None: a fixed camera
         self.camera_pan: float | None = None
@@ -215,20 +218,9 @@ class Supervisor:
             return env
         return "turn"
 
-    def _gate_wall(self, env: str) -> str:
-        """``classify.wall_windows``: a one-sided class only after that many decisions
-        in a row of the same side, once both sides have been seen; until then the
-        corridor law (which skips a pair with a missing side: it drives straight)
-        holds. Before both sides were ever seen a one-sided view is all there is: a
-        start yawed at a wall that shows nothing drove straight on for the three
-        windows and hit it (3.0 m, 0.9 m / 0.3 rad off: 2 of 12 at 1.9 s)."""
-        n = self.config.classify.wall_windows
-        self._wall_run = self._wall_run + 1 if env == self._wall_env else 1
-        self._wall_env = env
-        self._both_seen = self._both_seen or env == "corridor"
-        if env in ("wall_left", "wall_right") and self._wall_run < n and self._both_seen:
-            return "corridor"
-        return env
+    def _gate_wall(self, env: str, readings: Readings | None = None) -> str:
+        """``classify.wall_windows`` (tauframe/core/wallgate.py)."""
+        return self.wall_gate.passes(env, readings)
 
     # -- stepping --------------------------------------------------------------------
     def step(self, t: float, readings: Readings, motion: Motion | None = None) -> Decision:
@@ -246,6 +238,8 @@ class Supervisor:
             self.blind.track(h, t - t_prev)
         if self._t_prev is not None and t > self._t_prev:
             self._travel += max(self._v, 0.0) * (t - self._t_prev)  # commanded, since seen
+            if self.walls is not None:
+                self.walls.move(h, max(self._v, 0.0), t - self._t_prev)
         self._t_prev = t
         decision = self._step(t, readings)
         self._v, self._u = decision.command.v, decision.command.u
@@ -318,7 +312,7 @@ class Supervisor:
         raw = classify(readings, self.config.classify, was=self._last_env, history=hist)
         if self._at_rest():
             raw = "blind"
-        raw = self._gate_wall(raw)
+        raw = self._gate_wall(raw, readings)
         if raw in ("corridor", "wall_left", "wall_right") and near(readings, self.config, self._v):
             raw = "turn"
         env = self.commit(t, raw, readings, hist)
@@ -333,6 +327,9 @@ class Supervisor:
                 self._turned_to = None
             room = nearest if nearest is not None else readings
             free = free_distance(room, self.config.classify, self._v, self.config.blind.ahead)
+            if self.walls is not None and self.camera_pan is None:  # body-frame fits only
+                self.walls.observe(t, readings, self._v)
+                free = min(free, self.walls.room(t))
             self._free_m = 0.0 if env == "turn" else free
         if law is None:
             return Decision(self._blind_command(t, phase, readings), env)

@@ -207,6 +207,21 @@ def fitted_side(
     return side
 
 
+def seen_across(readings: Readings, cfg: Classify, side: float) -> bool:
+    """Whether the wall on ``side`` (+1 left) is seen across the image centre: the
+    other side's ROIs fit it there (``fitted_side``, as ``one_wall`` reads it), on at
+    least ``ACROSS_FEATURES`` features. Only a robot yawed at that wall sees it so."""
+    other = (cfg.right if side > 0 else cfg.left) or []
+    if not other or fitted_side(readings, -side, other) != side:
+        return False
+    return sum(n for f, n in walls(readings, other) if f.side == side) >= ACROSS_FEATURES
+
+
+#: seen_across: the fewest features of the fits that put the wall across (twice a
+#: fit's minimum: one small fit is noise)
+ACROSS_FEATURES = 10
+
+
 def crossing(readings: Readings, side: float, least: float = CROSSING_RAD) -> bool:
     """Whether the wall fitted on ``side`` is seen across the image centre: then it
     converges and vanishes on the other side, at least ``least`` (``CROSSING_RAD``)
