@@ -157,21 +157,14 @@ def through_opening(readings: Readings, cfg: Classify) -> float | None:
     yawed 2 rad mid-turn: open and closed sides alike); with an inner ROI empty too
     the view is of something near, not of a corner (an obstacle on one side)."""
     left, right = cfg.left or [], cfg.right or []
-    if not left or not right:
+    empty = one_outer_empty(readings, list(zip(left, right, strict=False)))
+    c = usable(readings, cfg.centre)
+    if empty is None or c is None:
+        return None  # no such view, or an inner ROI empty too: something near
+    seen = usable(readings, (right if empty > 0 else left)[-1])
+    if seen is None or not OPEN_AHEAD * c <= seen <= OPEN_AHEAD_MAX * c:
         return None
-    lo, ro, c = (usable(readings, n) for n in (left[-1], right[-1], cfg.centre))
-    if c is None or (lo is None) == (ro is None):
-        return None
-    inner = list(zip(left[:-1], right[:-1], strict=False))
-    if not inner or any(
-        usable(readings, a) is None or usable(readings, b) is None for a, b in inner
-    ):
-        return None  # an inner ROI empty too: not one outer ROI's view
-    seen = lo if lo is not None else ro
-    assert seen is not None
-    if not OPEN_AHEAD * c <= seen <= OPEN_AHEAD_MAX * c:
-        return None
-    return 1.0 if lo is not None else -1.0
+    return -empty
 
 
 def sharp_corner(readings: Readings, cfg: Classify) -> float | None:

@@ -31,8 +31,8 @@ class WallGate:
         drove straight on for the three windows and hit it: 3.0 m, 0.9 m / 0.3 rad
         off, 2 of 12 at 1.9 s). Nor does it hold a wall the plane fits put on its
         side from the other side's ROIs, when only they read (``_across``): the robot
-        is yawed at that wall, and the corridor law drives on into it. After a blind rotation the
-        view flickered between the ROIs' side and the fits' (single wall left,
+        is yawed at that wall, and the corridor law drives on into it. After a blind
+        rotation the view flickered between the ROIs' side and the fits' (single wall left,
         realistic, seed 4000: the run of three never came, and the robot drove into
         the wall at 0.5 m/s 0.7 m before the goal; 2 of that world's 4 distinct
         failures, the other 2 are the blind creep's: tauframe/core/wallmemory.py)."""
