@@ -1,25 +1,35 @@
-# An active camera with continuous steering (issue 15, docs/gaze.md): no sense/act
-# phases, while a pan joint under the camera turns it against the body's yaw, so the
-# flow the laws steer by carries (almost) no rotation. Any pybullet world kind:
+# An active camera with continuous steering (issue 15, docs/gaze.md): the body never
+# stops turning to sense, while a pan joint under the camera turns it against the
+# body's yaw, so the flow the laws steer by carries (almost) no rotation. Any
+# pybullet world kind:
 #
 #   tauframe run configs/navigate_gaze.yaml                                 # straight corridor
 #   tauframe run configs/navigate_gaze.yaml --set platform.world.kind=L
-#   tauframe run configs/navigate_gaze.yaml --set platform.robot.model=skid_steer
-#   tauframe sweep configs/suites/gaze.yaml --set seeds=3 --workers 1       # the ablation
+#   tauframe run configs/navigate_gaze.yaml --set platform.robot.model=skid_steer --set gaze.source=motion
+#   tauframe sweep configs/suites/gaze.yaml --set seeds=3 --workers 2       # the ablation
 #
 # The pipeline and supervisor are corridor_L.yaml's (the paper's: balance, corner,
-# blind: slow), not navigate.yaml's, whose issue-12 gates are tuned for sense/act
-# windows. What differs from corridor_L.yaml: sense_act.enabled false; the pan joint
-# (platform.camera.pan) and the gaze section; the gains scaled by the sense/act duty
-# cycle (0.25 / 0.65 = 0.385), since a continuous law acts on every frame where
-# sense/act acted a third of the time (docs/ablations.md, continuous_k038); each
-# decision from the per-ROI median of the last 0.4 s of readings
-# (supervisor.sense_act.window_s, as a sense window averaged them), a ROI's median
-# only where half the window's frames had a reading (min_fraction: one frame's
-# outlier in the central ROI, near the FOE, otherwise reads as a wall ahead); r from
-# the focus of expansion (a stabilised camera does not look where the body goes); in
-# a turn the camera stays stabilised (gaze.turn_camera: stabilise): turning with the
-# body, with no sense/act and no derotation, its tau read rotation (docs/gaze.md).
+# blind: slow) with the paper's gains. Decisions are still taken from windows of
+# readings, but the steering is spread (supervisor.sense_act.steer: spread): a
+# decision's u is sent at u x act_s / (sense_s + act_s) through the act phase and
+# the next sense window, the paper's heading change per cycle without its straight
+# sensing segments. The gaze stabilises the camera through each sense window and
+# brings it back to the body's heading in each act phase (gaze.act_phase:
+# recentre; those frames are not sensed), so every window starts on the body's
+# heading as a fixed camera's does and no heading feedback is needed (follow_k: 0).
+# Short cycles (0.26 + 0.16 s, the paper's duty cycle 0.38): a spread decision
+# takes a whole cycle to act, and the shorter cycle was measured better than
+# 0.4 + 0.25 s (docs/gaze.md, fourth pass). r from where the lens moves in the
+# camera's image (tau.centre: foe, foe.source: velocity; the flow's FOE where the
+# platform gives no velocity): off the axis by the pan and by the lever arm's swing
+# while the body turns. What rotation the camera keeps (the joint a frame behind a
+# gyro-led skid-steer) is derotated with the platform's omega, which includes the
+# pan rate (tau.derotate: true; held out on seeds 10-19: 55/60 with it, 49/60 without).
+# gaze.source: command suits the kinematic unicycle; use motion (the gyro) for the
+# skid-steer body, whose turn lags its command (configs/suites/gaze.yaml zips them).
+#
+# The earlier form (per-frame continuous decisions on a 0.4 s reading median, the
+# gains scaled by 0.385, follow_k 1) is the ablation's `active_frame` variant.
 version: 1
 seed: 0
 platform:
@@ -39,7 +49,7 @@ platform:
   max_time_s: 90
 detector: {type: orb}
 flow: {type: pyrlk, win_size: 15, max_level: 3, fb_max_px: 1.0}
-tau: {type: radial, form: midpoint, derotate: false, centre: foe, foe: {smoothing: 1.0}}
+tau: {type: radial, form: midpoint, derotate: true, centre: foe, foe: {source: velocity}}
 rois: {type: paper5, statistic: median, min_count: 5}
 controllers:
   balance:
@@ -47,20 +57,14 @@ controllers:
     v: 1.0
     max_u: 1.0
     pairs:
-      - {left: fl, right: fr, k: 0.0385}
-      - {left: l, right: r, k: 0.0385}
-  corner:
-    type: turn
-    v: 0.5
-    max_u: 1.0
-    pairs:
-      - {left: fl, right: fr, k: 0.5}
-      - {left: l, right: r, k: 0.385}
-gaze: {enabled: true, source: motion, range_rad: 0.9, recentre_rate_rad_s: 1.5, settle_s: 0.5, handling: discard,
-       turn_camera: stabilise}
+      - {left: fl, right: fr, k: 0.1}
+      - {left: l, right: r, k: 0.1}
+  corner: {type: turn, v: 0.5, max_u: 1.0}
+gaze: {enabled: true, source: command, act_phase: recentre, follow_k: 0.0, turn_with_body: false,
+       recentre_rate_rad_s: 2.0}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}
-  sense_act: {enabled: false, window_s: 0.4, min_fraction: 0.5}
+  sense_act: {enabled: true, sense_s: 0.26, act_s: 0.16, discard: 0.25, steer: spread}
   classify: {turn_tau_s: 4.0}
   blind: {action: slow, speed: 0.3}
   rules:

@@ -281,19 +281,26 @@ def best_roi(run_dir: Path) -> str | None:
     return best
 
 
-#: the frame sets tau_errors reports (straight / turning: the flow's own motion)
-ERROR_PARTS = ("all", "straight", "turning", "sense", "act")
+#: the frame sets tau_errors reports (straight / turning: the flow's own motion;
+#: sensed_turning: turning outside act phases, the frames a decision may use while the
+#: body turns: sense frames under ``steer: spread``, every turning frame in continuous
+#: control, only the first sense frame after an act phase under the paper's pulses)
+ERROR_PARTS = ("all", "straight", "turning", "sense", "act", "sensed_turning")
 
 
 def tau_errors(pairs: dict[str, list[Any]]) -> dict[str, Any]:
     """Median |tau_per / tau_true - 1| over all frames, over those whose flow came from
-    straight motion or from a turn, and over the sense and the act frames."""
+    straight motion or from a turn, over the sense and the act frames, and over the
+    turning frames outside act phases (``ERROR_PARTS``)."""
     rel: dict[str, list[float]] = {k: [] for k in ERROR_PARTS}
     rows = zip(pairs["per"], pairs["true"], pairs["phase"], pairs["turning"], strict=True)
     for per, true, phase, turning in rows:
         if math.isfinite(per) and math.isfinite(true) and true > 0:
             e = abs(per / true - 1.0)
-            for part in ("all", "turning" if turning else "straight", phase):
+            parts = ["all", "turning" if turning else "straight", phase]
+            if turning and phase != "act":
+                parts.append("sensed_turning")
+            for part in parts:
                 if part in rel:
                     rel[part].append(e)
     out: dict[str, Any] = {k: (statistics.median(v) if v else None) for k, v in rel.items()}

@@ -51,6 +51,12 @@ class GazeConfig(Strict):
     0.5-1 rad/s, with no sense/act and no derotation, reads tau 0.2-0.8 s where the
     truth is 5-15 s, so the class stayed ``turn`` and the body spun (S world, seed 0,
     3 rad).
+
+    ``act_phase: recentre`` (sense/act only): the act phase's frames are not sensed,
+    so the camera swings back to the body's heading in it and is stabilised through
+    the next sense window; each window then starts on the body's heading as a fixed
+    camera's does, and its balance measures the body's heading (``follow_k: 0``).
+    With ``supervisor.sense_act.steer: spread`` the body keeps turning while sensing.
     """
 
     enabled: bool = Field(False, description="steer the camera's pan joint (needs one)")
@@ -84,4 +90,10 @@ class GazeConfig(Strict):
     )
     handling: Literal["discard", "derotate"] = Field(
         "discard", description="the recentring frames' flow: hold the last decision, or derotate"
+    )
+    act_phase: Literal["stabilise", "recentre"] = Field(
+        "stabilise",
+        description="under sense/act: keep stabilising in act phases, or recentre then turn"
+        " with the body (each sense window then starts on the body's heading; its"
+        " frames are sense/act's discarded ones)",
     )

@@ -125,6 +125,9 @@ class SenseAct(Strict):
     While sensing the robot drives straight (u = 0) so that its flow is translational
     and its tau trustworthy; the leading ``discard`` fraction of each sense window is
     the transient of the previous turn and is left out of the window's average.
+    ``steer: spread`` keeps the windows and decisions but turns on through them at
+    u x act_s / (sense_s + act_s): the same heading change per cycle, continuously,
+    for a camera the gaze stabilises through each window (``gaze.act_phase``).
     ``enabled: false`` steers on every frame instead (continuous control), which only
     makes sense when tau is derotated.
     """
@@ -157,6 +160,12 @@ class SenseAct(Strict):
         ge=0.0,
         description="enabled: false only: decide on the per-ROI median of the last"
         " window_s of readings (0: each frame's own; tauframe/core/window.py)",
+    )
+    steer: Literal["pulse", "spread"] = Field(
+        "pulse",
+        description="pulse: turn in the act phase, straight while sensing (the paper);"
+        " spread: the act's turn (u x act_s) spread over the whole cycle, so the body"
+        " never stops steering (needs a stabilised camera or derotation, docs/gaze.md)",
     )
 
     @model_validator(mode="after")

@@ -11,6 +11,7 @@ phases").
 from __future__ import annotations
 
 from tauframe.config.settings import SenseAct
+from tauframe.core.types import Command
 
 
 class SenseActClock:
@@ -57,3 +58,26 @@ class SenseActClock:
         into = (t - self._t0 - self._shift) - cycle * period
         self._shift += max(into, 0.0) + 1e-9  # this frame is still the act phase's
         return True
+
+    def act_command(self, command: Command) -> Command:
+        """The decided command as the act phase sends it. Under ``steer: spread`` a
+        turn made while driving is sent at u x act_s / (sense_s + act_s) and kept
+        through the next sense window (``sense_u``): the heading change the paper's
+        act phase makes (u x act_s), spread over the cycle, so the body never stops
+        turning. A turn in place is not spread (it is a search, not a steering
+        correction). Under ``pulse`` the command is the decision's."""
+        sa = self.config
+        if sa.steer != "spread" or command.v <= 0:
+            return command
+        u = command.u * sa.act_s / (sa.sense_s + sa.act_s)
+        return Command(command.v, u, command.law, command.phase)
+
+    def sense_u(self, held: Command | None, v: float) -> float:
+        """The turn rate of a sense frame sent at speed ``v``: 0 under ``pulse`` (the
+        paper's straight sensing). Under ``spread``, the last act phase's u (``held``,
+        None when that decision is not the last cycle's), so the body goes on turning
+        while the camera is held still; a stop (v = 0) stays a stop, since a turn in
+        place would make the readings that follow ones sensed at rest (no tau)."""
+        if self.config.steer != "spread" or held is None or held.v <= 0 or v <= 1e-3:
+            return 0.0
+        return held.u

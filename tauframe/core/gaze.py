@@ -112,6 +112,8 @@ class Gaze:
         in the supervisor's class ``env``."""
         c = self.config
         w = self._body_rate(command, motion)
+        if c.act_phase == "recentre" and command.phase == "act":
+            return self._between_windows()
         with_body = self._turning(env) and c.turn_camera == "body"
         if with_body:
             w = 0.0  # in a corner the camera turns with the body (after recentring)
@@ -144,3 +146,19 @@ class Gaze:
         self._recentring = recentre
         angle = self._pan + rate * dt if dt > 0 else None
         return CameraAim(rate, angle), mode
+
+    def _between_windows(self) -> tuple[CameraAim, str]:
+        """``act_phase: recentre``: an act phase's frames are not sensed, so the
+        camera swings back to the body's heading (no overshoot) and then turns with
+        it; the next sense window starts on the body's heading, as a fixed camera's
+        does, and its balance measures the body's heading (no ``follow_k`` needed).
+        No frame is flagged: sense/act leaves these frames and the window's leading
+        ``discard`` out by itself."""
+        c, dt = self.config, self._dt if self._dt > 0 else 0.0
+        self._straight_since, self._recentre_to_centre, self._recentring = None, False, False
+        if abs(self._pan) <= c.deadband_rad:
+            return CameraAim(0.0, 0.0 if dt > 0 else None), "turn"
+        rate = -math.copysign(c.recentre_rate_rad_s, self._pan)
+        if dt > 0 and abs(rate) * dt > abs(self._pan):
+            rate = -self._pan / dt
+        return CameraAim(rate, self._pan + rate * dt if dt > 0 else None), "recentre"

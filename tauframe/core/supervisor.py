@@ -8,10 +8,12 @@ camera messages, which changes the behaviour whenever the frame rate does.
 A decision (class -> rule -> law -> command) is taken once per cycle, at the first
 act frame, from the average of the sense window, and held for the whole act phase;
 with sense/act off every frame is a decision. Sense frames drive straight at the
-speed of the law in force. A law's ``command`` is also called on sense frames, with
-``state.phase == "sense"``, only for that speed: its u is discarded, and a stateful
-law must treat the call as a dry run. ``state.extras["selected_at"]`` is the time the
-law was last switched in, so a law can tell a fresh engagement from a continuation.
+speed of the law in force (``steer: spread``: turning on at the act's spread u, for
+a camera stabilised through the window). A law's ``command`` is also called on
+sense frames, with ``state.phase == "sense"``, only for that speed: its u is
+discarded, and a stateful law must treat the call as a dry run.
+``state.extras["selected_at"]`` is the time the law was last switched in, so a law
+can tell a fresh engagement from a continuation.
 
 Whatever a law returns, the command leaving here is finite and within the law's own
 ``max_u`` (where its config has one); a non-finite command becomes a stop.
@@ -271,7 +273,9 @@ class Supervisor:
             v = min(dry.v, self._v_cap)
             if self.manoeuvre is not None and self._held is not None and self._held.command.v == 0:
                 v = min(v, self.config.blind.speed)  # turning in place: sense slowly
-            return Decision(Command(v, 0.0, dry.law, phase), env)
+            h = self._held if cycle == self._decided_cycle + 1 else None  # the last cycle's
+            u = self.clock.sense_u(None if h is None else h.command, v)
+            return Decision(Command(v, u, dry.law, phase), env)
         if self._held is None or cycle != self._decided_cycle:
             window = self._window if self._window_cycle == cycle and self._window else [readings]
             sa = self.config.sense_act
@@ -284,7 +288,8 @@ class Supervisor:
             # centre within turn_tau_s leaves no room (rotate, not creep). Sense/act
             # only: continuous control's window gives its median
             near_avg = average_readings(window, "min", sa.min_fraction)
-            self._held = self.decide(t, avg, phase, nearest=near_avg)
+            d = self.decide(t, avg, phase, nearest=near_avg)
+            self._held = Decision(self.clock.act_command(d.command), d.env)
             self._decided_cycle, self._window = cycle, []
             target = self._held.command.u * self.config.sense_act.act_s
             self.clock.act = (t, self.heading.value, target)

@@ -118,6 +118,18 @@ def test_report_tau_errors_split_by_phase_and_motion(tmp_path: Path) -> None:
     assert row["tau_err_l_act"] == pytest.approx(1.0) and row["tau_err_l"] == pytest.approx(0.05)
 
 
+def test_report_tau_errors_sensed_turning_leaves_out_act_frames() -> None:
+    pairs = {
+        "per": [1.1, 3.0, 3.0, 1.2],
+        "true": [1.0] * 4,
+        "phase": ["sense", "act", "act", "sense"],
+        "turning": [True, False, True, True],
+    }
+    e = tau_errors(pairs)
+    assert e["sensed_turning"] == pytest.approx(0.15)  # frames 0 and 3
+    assert e["turning"] == pytest.approx(0.2)  # frame 2's act flow counts there
+
+
 def test_report_sweep_page_embeds_charts_and_tables(tmp_path: Path) -> None:
     sweep = _sweep_dir(tmp_path)
     assert main(["report", str(sweep)]) == 0

@@ -257,3 +257,24 @@ def test_supervisor_continuous_window_needs_min_fraction_of_frames() -> None:
 
     assert "turn" in envs(0.0)  # the one frame's 0.6 s decides
     assert envs(0.5) == ["corridor"] * 8
+
+
+def test_gaze_act_phase_recentre_returns_between_windows_and_stabilises_in_them() -> None:
+    """``act_phase: recentre``: act frames bring the camera back to the body (no
+    overshoot, nothing flagged: sense/act does not use them), sense frames cancel."""
+    cfg = GazeConfig(enabled=True, source="command", act_phase="recentre", recentre_rate_rad_s=2.0)
+    gaze, pan, out = Gaze(cfg), 0.0, []
+    phases = ["sense"] * 4 + ["act"] * 3 + ["sense"] * 2
+    for k, phase in enumerate(phases):
+        motion = Motion(yaw_rate=0.3, pan=pan)
+        discard = gaze.observe(k * DT, motion)
+        aim, mode = gaze.aim(k * DT, Command(0.5, 0.3, "balance", phase), motion)
+        out.append((mode, discard, pan, aim.rate))
+        pan += aim.rate * DT
+    assert [m for m, *_ in out[:4]] == ["stabilise"] * 4
+    assert [r for *_, r in out[:4]] == pytest.approx([-0.3] * 4)
+    assert out[4][2] == pytest.approx(-0.12)  # 0.4 s at -0.3 rad/s
+    assert out[4][0] == "recentre" and out[4][3] == pytest.approx(1.2)  # -0.12 in one step
+    assert out[5][2] == pytest.approx(0.0) and out[5][0] == "turn" and out[5][3] == 0.0
+    assert not any(d for _, d, _, _ in out)
+    assert out[7][0] == "stabilise" and out[7][3] == pytest.approx(-0.3)

@@ -388,3 +388,46 @@ def test_pipeline_frames_carry_phase_env_and_law(registry: Registry) -> None:
         assert (law, env) == ("blind", "blind") if t == 0.0 else law == "balance"
         if phase == "sense":
             assert u == 0.0
+
+
+def test_sense_act_spread_turns_at_the_duty_scaled_u_through_the_whole_cycle() -> None:
+    """``steer: spread``: the same heading change per cycle as the paper's act phase
+    (u x act_s), spread over sense and act frames, so the body never stops turning."""
+    sa = {"enabled": True, "sense_s": 0.4, "act_s": 0.25, "discard": 0.25, "act_until": "time"}
+    pulse = supervisor(sense_act=sa, commit={"enabled": False})
+    spread = supervisor(sense_act={**sa, "steer": "spread"}, commit={"enabled": False})
+    frames = script([(CORRIDOR, 1.95)], 40.0)  # three cycles
+    p = [pulse.step(t, r).command for t, r in frames]
+    s = [spread.step(t, r).command for t, r in frames]
+    u_law = 0.2 * (2.0 - 2.5) + 0.1 * (4.0 - 4.5)
+    acts = [c.u for c in p if c.phase == "act"]
+    assert len(acts) >= 27 and all(u == pytest.approx(u_law) for u in acts)
+    assert {c.u for c in p if c.phase == "sense"} == {0.0}
+    scaled = u_law * 0.25 / 0.65
+    assert all(c.u == pytest.approx(scaled) for c in s if c.phase == "act")
+    after_first = [c for t, c in zip([t for t, _ in frames], s, strict=True) if t >= 0.4]
+    assert all(c.u == pytest.approx(scaled) for c in after_first)  # sense frames too
+    assert all(c.u == 0.0 for c in s[:16])  # nothing decided yet: straight
+    # the same heading change per cycle: integrate u over the frames
+    assert sum(c.u for c in s[16:42]) == pytest.approx(sum(c.u for c in p[16:42]), rel=0.1)
+
+
+def test_sense_act_spread_leaves_a_turn_in_place_at_its_rate() -> None:
+    sa = {"enabled": True, "sense_s": 0.4, "act_s": 0.25, "steer": "spread", "act_until": "time"}
+    sup = supervisor(sense_act=sa, blind={"action": "recover", "speed": 0.3, "rotate_u": 0.5})
+    cmds = [sup.step(t, r).command for t, r in script([(TURN, 0.65), (BLIND, 3.0)], 40.0)]
+    turning = [c for c in cmds if c.v == 0.0 and c.u != 0.0]
+    assert turning and all(abs(c.u) == pytest.approx(0.5) for c in turning)
+
+
+def test_sense_act_spread_sense_frames_stop_on_a_stop_and_need_the_last_decision() -> None:
+    from tauframe.config.settings import SenseAct
+    from tauframe.core.clock import SenseActClock
+
+    spread = SenseActClock(SenseAct(steer="spread"))
+    held = Command(1.0, 0.2, "balance", "act")
+    assert spread.sense_u(held, 0.5) == 0.2
+    assert spread.sense_u(held, 0.0) == 0.0  # a stop is not turned into a turn in place
+    assert spread.sense_u(None, 0.5) == 0.0  # no decision from the last cycle
+    assert spread.sense_u(Command(0.0, 0.5), 0.3) == 0.0  # a turn in place is not carried on
+    assert SenseActClock(SenseAct()).sense_u(held, 0.5) == 0.0  # pulse: straight

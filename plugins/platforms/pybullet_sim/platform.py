@@ -305,7 +305,12 @@ class PybulletPlatform:
             pan=pan if self.pan_joint else None,
             pan_rate=self._pan_rate if self.pan_joint else None,
         )
-        return Frame(k, t, grey, self.camera, omega=omega, truth=truth, motion=motion)
+        # and ideal odometry of the lens (the body's velocity plus the lever arm's
+        # swing, in camera coordinates): where ``foe.source: velocity`` puts the FOE
+        lens_velocity: FloatArray = R.T @ velocity
+        return Frame(
+            k, t, grey, self.camera, omega=omega, truth=truth, motion=motion, velocity=lens_velocity
+        )
 
     def apply(self, command: Command) -> None:
         self._cmd = (float(command.v), float(command.u))

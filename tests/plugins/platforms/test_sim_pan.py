@@ -112,3 +112,28 @@ def test_rendered_view_turns_with_the_pan(tmp_path: Path, model: str) -> None:
     err = np.linalg.norm(moved - predicted, axis=1)
     assert float(np.median(err)) < 0.3, (np.median(err), np.median(moved, axis=0))
     assert f0.truth is not None and getattr(f0.truth, "pan") == 0.0  # noqa: B009
+
+
+@pytest.mark.sim
+def test_frame_velocity_is_the_lens_motion_in_the_panned_camera(tmp_path: Path) -> None:
+    """``Frame.velocity`` (ideal odometry of the lens, camera coordinates): a body
+    turning left while driving swings the lens, 0.25 m ahead of its turning centre,
+    to the left as well; the camera panned right by the gaze sees that direction
+    further left again. Its image is where ``foe.source: velocity`` puts the FOE."""
+    plat = _platform(tmp_path, "unicycle", max_accel_rad_s2=1e3)
+    with plat:
+        frames = plat.frames()
+        for _ in range(6):
+            frame = next(frames)
+            plat.apply(Command(0.5, 0.5))
+            plat.aim(CameraAim(-0.5))  # cancel the turn: the camera keeps its heading
+    assert frame.velocity is not None and frame.motion is not None
+    pan = float(frame.motion.pan or 0.0)
+    assert pan < -0.1
+    lever = plat.config.camera.forward_m
+    # in the body's frame the lens moves forward at v and left at u x lever
+    body_angle = math.atan2(0.5 * lever, 0.5)
+    vx, _, vz = (float(c) for c in frame.velocity)
+    assert math.hypot(vx, vz) == pytest.approx(math.hypot(0.5, 0.5 * lever), rel=0.02)
+    # camera x is to the right: a direction left of the camera's axis has x < 0
+    assert math.atan2(-vx, vz) == pytest.approx(body_angle - pan, abs=0.02)
