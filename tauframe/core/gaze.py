@@ -111,7 +111,7 @@ class Gaze:
         """The pan command for the interval after the command ``command`` was sent,
         in the supervisor's class ``env``."""
         c = self.config
-        w = self._body_rate(command, motion)
+        w = self._body_rate(command, motion)  # also on act frames: it keeps the last u
         if c.act_phase == "recentre" and command.phase == "act":
             return self._between_windows()
         with_body = self._turning(env) and c.turn_camera == "body"
@@ -133,11 +133,7 @@ class Gaze:
         rate = -w
         mode = "stabilise"
         if recentre:
-            # stop stabilising and swing back to the body's heading, no faster than the
-            # pan is off (no overshoot): the camera turns with the body meanwhile
-            rate = -math.copysign(c.recentre_rate_rad_s, self._pan)
-            if dt > 0 and abs(rate) * dt > abs(self._pan):
-                rate = -self._pan / dt
+            rate = self._recentre_rate(dt)
             mode = "recentre"
         elif with_body:
             mode = "turn"
@@ -158,7 +154,14 @@ class Gaze:
         self._straight_since, self._recentre_to_centre, self._recentring = None, False, False
         if abs(self._pan) <= c.deadband_rad:
             return CameraAim(0.0, 0.0 if dt > 0 else None), "turn"
-        rate = -math.copysign(c.recentre_rate_rad_s, self._pan)
+        rate = self._recentre_rate(dt)
+        return CameraAim(rate, self._pan + rate * dt if dt > 0 else None), "recentre"
+
+    def _recentre_rate(self, dt: float) -> float:
+        """The pan rate that swings the camera back to the body's heading: it stops
+        stabilising, so the camera turns with the body meanwhile, and it moves no
+        faster than the pan is off (no overshoot past centre in one interval)."""
+        rate = -math.copysign(self.config.recentre_rate_rad_s, self._pan)
         if dt > 0 and abs(rate) * dt > abs(self._pan):
             rate = -self._pan / dt
-        return CameraAim(rate, self._pan + rate * dt if dt > 0 else None), "recentre"
+        return rate
