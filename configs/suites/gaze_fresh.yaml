@@ -15,12 +15,11 @@ worlds:
   S: {platform.world.kind: S}
 variants:
   sense_act:
-    supervisor.sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25}
+    supervisor.sense_act: {enabled: true, sense_s: 0.4, act_s: 0.25, discard: 0.25, act_until: heading,
+                           max_act_s: 1.5, statistic: median, min_fraction: 0.5}
     gaze.enabled: false
     platform.camera.pan.enabled: false
-    tau: {type: radial, form: midpoint, derotate: false}
-    controllers.balance.pairs: [{left: fl, right: fr, k: 0.1}, {left: l, right: r, k: 0.1}]
-    controllers.corner: {type: turn, v: 0.5, max_u: 1.0}
+    tau: {type: radial, form: midpoint, derotate: true}
   active: {}
 # the body's yaw rate for the gaze matched to the body: the kinematic unicycle turns
 # exactly at the commanded u (a gyro is a frame late); a skid-steer body answers u

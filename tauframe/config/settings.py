@@ -167,6 +167,13 @@ class SenseAct(Strict):
         " spread: the act's turn (u x act_s) spread over the whole cycle, so the body"
         " never stops steering (needs a stabilised camera or derotation, docs/gaze.md)",
     )
+    commit_steer: Literal["spread", "full", "pulse"] = Field(
+        "spread",
+        description="steer: spread only, a committed manoeuvre's turn: spread like any"
+        " other; full: the law's u through the act phase and the next sense window;"
+        " pulse: the law's u in the act phase, straight while sensing (a spread commit"
+        " turns a lagging body too little to make the corner)",
+    )
 
     @model_validator(mode="after")
     def _act_bounds(self) -> SenseAct:

@@ -59,25 +59,32 @@ class SenseActClock:
         self._shift += max(into, 0.0) + 1e-9  # this frame is still the act phase's
         return True
 
-    def act_command(self, command: Command) -> Command:
+    def act_command(self, command: Command, committed: bool = False) -> Command:
         """The decided command as the act phase sends it. Under ``steer: spread`` a
         turn made while driving is sent at u x act_s / (sense_s + act_s) and kept
         through the next sense window (``sense_u``): the heading change the paper's
         act phase makes (u x act_s), spread over the cycle, so the body never stops
         turning. A turn in place is not spread (it is a search, not a steering
-        correction). Under ``pulse`` the command is the decision's."""
+        correction), nor, with ``commit_steer: full`` or ``pulse``, a committed
+        manoeuvre's (``committed``), so that a body that answers its command late still
+        makes the corner. Under ``pulse`` the command is the decision's."""
         sa = self.config
-        if sa.steer != "spread" or command.v <= 0:
+        if sa.steer != "spread" or command.v <= 0 or (committed and sa.commit_steer != "spread"):
             return command
         u = command.u * sa.act_s / (sa.sense_s + sa.act_s)
         return Command(command.v, u, command.law, command.phase)
 
-    def sense_u(self, held: Command | None, v: float) -> float:
+    def sense_u(self, held: Command | None, v: float, committed: bool = False) -> float:
         """The turn rate of a sense frame sent at speed ``v``: 0 under ``pulse`` (the
         paper's straight sensing). Under ``spread``, the last act phase's u (``held``,
         None when that decision is not the last cycle's), so the body goes on turning
         while the camera is held still; a stop (v = 0) stays a stop, since a turn in
-        place would make the readings that follow ones sensed at rest (no tau)."""
-        if self.config.steer != "spread" or held is None or held.v <= 0 or v <= 1e-3:
+        place would make the readings that follow ones sensed at rest (no tau). A
+        committed manoeuvre's (``committed``) under ``commit_steer: pulse`` senses
+        straight."""
+        sa = self.config
+        if sa.steer != "spread" or held is None or held.v <= 0 or v <= 1e-3:
+            return 0.0
+        if committed and sa.commit_steer == "pulse":
             return 0.0
         return held.u

@@ -412,6 +412,37 @@ def test_sense_act_spread_turns_at_the_duty_scaled_u_through_the_whole_cycle() -
     assert sum(c.u for c in s[16:42]) == pytest.approx(sum(c.u for c in p[16:42]), rel=0.1)
 
 
+def test_sense_act_spread_commit_steer_full_turns_a_commit_at_full_u_through_the_cycle() -> None:
+    """``commit_steer: full``: a committed turn is not scaled by the duty cycle
+    (a lagging body would barely turn at it); its u goes on through the sense window.
+    Balancing corrections before it are still spread."""
+    sa = {"enabled": True, "sense_s": 0.4, "act_s": 0.25, "act_until": "time", "steer": "spread"}
+    frames = script([(CORRIDOR, 1.3), (TURN, 1.7)], 40.0)
+    spread = supervisor(sense_act=sa)
+    full = supervisor(sense_act={**sa, "commit_steer": "full"})
+    s = [(spread.step(t, r).command, spread.manoeuvre is not None) for t, r in frames]
+    f = [(full.step(t, r).command, full.manoeuvre is not None) for t, r in frames]
+    committed = [i for i, (_, m) in enumerate(f) if m]
+    assert committed and committed == [i for i, (_, m) in enumerate(s) if m]
+    first = committed[0]
+    assert f[first][0].phase == "act" and f[first][0].law == "corner"
+    u_full = f[first][0].u
+    assert abs(u_full) >= 0.5  # commit.min_u
+    for i in committed:  # act and sense frames alike
+        assert f[i][0].u == pytest.approx(u_full)
+        assert s[i][0].u == pytest.approx(u_full * 0.25 / 0.65)
+    assert {c.phase for c, _ in f[first:]} == {"act", "sense"}
+    pulse = supervisor(sense_act={**sa, "commit_steer": "pulse"})
+    p = [(pulse.step(t, r).command, pulse.manoeuvre is not None) for t, r in frames]
+    assert [i for i, (_, m) in enumerate(p) if m] == committed
+    for i in committed:  # the paper's act phase inside the manoeuvre, straight sensing
+        want = u_full if p[i][0].phase == "act" else 0.0
+        assert p[i][0].u == pytest.approx(want)
+    before = [c.u for c, _ in f[16:first]]  # the corridor's balancing, still spread
+    assert before and before == [c.u for c, _ in s[16:first]]
+    assert abs(before[0]) < 0.1
+
+
 def test_sense_act_spread_leaves_a_turn_in_place_at_its_rate() -> None:
     sa = {"enabled": True, "sense_s": 0.4, "act_s": 0.25, "steer": "spread", "act_until": "time"}
     sup = supervisor(sense_act=sa, blind={"action": "recover", "speed": 0.3, "rotate_u": 0.5})

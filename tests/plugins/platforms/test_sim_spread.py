@@ -1,8 +1,8 @@
-"""configs/navigate_gaze.yaml on rendered frames: spread steering with the camera
-stabilised through each sense window and recentred in each act phase. The body
-turns while sensing, yet the sensed frames' tau stays close to the truth, because
-the camera does not turn with it; the same turn sensed by a rigid camera, with no
-derotation, is not."""
+"""configs/navigate_gaze.yaml on rendered frames: navigate.yaml's supervisor with spread
+steering, the camera stabilised through each sense window and recentred in each act
+phase. The body turns while sensing, yet the sensed frames' tau stays close to the
+truth, because the camera does not turn with it; the same turn sensed by a rigid
+camera, with no derotation, is not."""
 
 from __future__ import annotations
 
@@ -57,7 +57,7 @@ def test_sim_spread_turns_while_sensing_with_the_camera_stabilised(tmp_path: Pat
     assert max(abs(float(r["pan"])) for r in sense) > 0.05
     acts = [r for r in rows if r["phase"] == "act" and r["gaze"] == "turn"]
     assert acts and max(abs(float(r["pan"])) for r in acts) < 0.03
-    # measured: fl 0.013, fr 0.017; l 0.041, r 0.026 (nearer the FOE, so noisier)
+    # measured: fl 0.017, fr 0.015; l 0.035, r 0.044 (nearer the FOE, so noisier)
     assert _sensed_turning_error(rows, "fl") < 0.05
     assert _sensed_turning_error(rows, "fr") < 0.05
     assert _sensed_turning_error(rows, "l") < 0.1 and _sensed_turning_error(rows, "r") < 0.1
@@ -71,4 +71,5 @@ def test_sim_spread_with_a_rigid_camera_reads_the_rotation(tmp_path: Path) -> No
         "tau.derotate=false",
     ]
     _, rows = _run(tmp_path, "rigid", rigid)
-    assert _sensed_turning_error(rows, "fr") > 0.4  # measured 0.81
+    # measured 0.88 (the rigid robot does not make the corner: too few fr frames)
+    assert _sensed_turning_error(rows, "fl") > 0.4
