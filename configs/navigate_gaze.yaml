@@ -16,8 +16,8 @@
 #   sent at u x act_s / (sense_s + act_s) through the act phase and the next sense
 #   window, the paper's heading change per cycle without its straight segments.
 # - A committed manoeuvre's turn is not spread (commit_steer: full): its u goes on
-#   through the sense window. Spread, a commit's 1 rad/s became 0.38, which the
-#   skid-steer body barely answers (S: 4/10 on seeds 0-9, against 8/10).
+#   through the sense window. Spread, a commit's 1 rad/s became 0.38, too slow a
+#   turn for the bend (S on seeds 0-9: 9/20 spread, 17/20 full).
 # - The gaze stabilises the camera through each sense window and brings it back to
 #   the body's heading in each act phase (gaze.act_phase: recentre; those frames are
 #   not sensed), so every window starts on the body's heading as a fixed camera's
@@ -36,7 +36,8 @@
 # against navigate.yaml's 128/156 (docs/gaze.md, fifth pass).
 #
 # The earlier forms: corridor_L.yaml's supervisor with spread steering (the fourth
-# pass) and per-frame continuous decisions (the ablation's `active_frame`).
+# pass) and per-frame continuous decisions (the first passes' `active_frame`
+# variant; configs/suites/gaze.yaml at 7cf9e3a).
 version: 1
 seed: 0
 platform:

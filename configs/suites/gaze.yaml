@@ -17,7 +17,7 @@
 # the pan joint, no derotation; active_derot: the same plus derotation of what
 # rotation is left (a skid-steer body's gyro-led camera is a frame late):
 # navigate_gaze.yaml as shipped. The per-frame form of the first passes
-# (active_frame) ran corridor_L.yaml's supervisor; its settings are in docs/gaze.md.
+# (active_frame) ran corridor_L.yaml's supervisor: this file at 7cf9e3a.
 description: "Issue 15: sense/act vs software derotation vs active camera vs active camera + derotation (spread steering, navigate.yaml's supervisor); straight / L / S, unicycle and skid-steer, 20 seeds"
 base: ../navigate_gaze.yaml
 set:

@@ -1,5 +1,6 @@
 # The check of issue 15's targets on seeds not used while tuning (docs/gaze.md):
-# gaze.yaml's sense_act and active variants only, straight corridor / L / S, both
+# gaze.yaml's sense_act and active_derot variants only (here `active`: the base,
+# navigate_gaze.yaml, as shipped), straight corridor / L / S, both
 # bodies, seeds 6000-6002 (2 x 3 x 2 x 3 = 36 runs).
 #
 #   nice -n 10 tauframe sweep configs/suites/gaze_fresh.yaml --workers 1 --out runs/sweeps/gaze_fresh
