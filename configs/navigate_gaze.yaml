@@ -31,8 +31,8 @@
 #   derotated with the platform's omega, which includes the pan rate (tau.derotate).
 # gaze.source: command suits the kinematic unicycle; use motion (the gyro) for the
 # skid-steer body, whose turn lags its command (configs/suites/gaze.yaml zips them).
-# Held out (seeds 20-29, straight corridor / L / S, both bodies): 58/60, against
-# navigate.yaml's own sense/act 55/60; every world kind on seed 6108: 123/156,
+# Held out (seeds 20-39, straight corridor / L / S, both bodies): 117/120, against
+# navigate.yaml's own sense/act 110/120; every world kind on seed 6108: 123/156,
 # against navigate.yaml's 128/156 (docs/gaze.md, fifth pass).
 #
 # The earlier forms: corridor_L.yaml's supervisor with spread steering (the fourth
