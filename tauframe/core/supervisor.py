@@ -69,6 +69,7 @@ STRAIGHT_FRAMES = 3
 class Decision:
     command: Command
     env: str
+    committed: bool = False  # a committed manoeuvre's (``sense_act.commit_steer``)
 
 
 class Supervisor:
@@ -89,7 +90,6 @@ class Supervisor:
         self._window_cycle = -1
         self._decided_cycle = -1
         self._held: Decision | None = None
-        self._held_commit = False  # whether it is a committed manoeuvre's
         self._last_readings: Readings | None = None
         self._last_env: str | None = None
         self._last_t = 0.0
@@ -275,7 +275,7 @@ class Supervisor:
             if self.manoeuvre is not None and self._held is not None and self._held.command.v == 0:
                 v = min(v, self.config.blind.speed)  # turning in place: sense slowly
             h = self._held if cycle == self._decided_cycle + 1 else None  # the last cycle's
-            u = self.clock.sense_u(None if h is None else h.command, v, self._held_commit)
+            u = 0.0 if h is None else self.clock.sense_u(h.command, v, h.committed)
             return Decision(Command(v, u, dry.law, phase), env)
         if self._held is None or cycle != self._decided_cycle:
             window = self._window if self._window_cycle == cycle and self._window else [readings]
@@ -290,8 +290,8 @@ class Supervisor:
             # only: continuous control's window gives its median
             near_avg = average_readings(window, "min", sa.min_fraction)
             d = self.decide(t, avg, phase, nearest=near_avg)
-            self._held_commit = self.manoeuvre is not None and d.env == "turn"
-            self._held = Decision(self.clock.act_command(d.command, self._held_commit), d.env)
+            committed = self.manoeuvre is not None and d.env == "turn"
+            self._held = Decision(self.clock.act_command(d.command, committed), d.env, committed)
             self._decided_cycle, self._window = cycle, []
             target = self._held.command.u * self.config.sense_act.act_s
             self.clock.act = (t, self.heading.value, target)
