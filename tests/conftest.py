@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import multiprocessing
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -25,3 +27,16 @@ def shared_data() -> Path:
     if not SHARED_DATA.is_dir():
         pytest.skip(f"real recorded data not present at {SHARED_DATA}")
     return SHARED_DATA
+
+
+@pytest.fixture(autouse=True)
+def no_worker_left_alive() -> Iterator[None]:
+    """A test that leaves a multiprocessing child running fails here, rather than the
+    whole run hanging at exit, where the interpreter joins every child it started (CI
+    ran into its time limit that way after every test had passed)."""
+    yield
+    left = multiprocessing.active_children()
+    for child in left:
+        child.kill()
+        child.join(5.0)
+    assert not left, f"worker processes left alive: {[c.name for c in left]}"

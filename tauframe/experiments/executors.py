@@ -1,4 +1,5 @@
-"""Executing a sweep's runs: one run in a worker, a local process pool, a Ray cluster.
+"""Executing a sweep's runs: one run in a worker, and on a Ray cluster (the local
+executor, its worker processes on this machine, is :mod:`tauframe.experiments.local`).
 
 A run is an ordinary run directory, written by the same :func:`tauframe.session.run_session`
 as ``tauframe run``.
@@ -201,105 +202,6 @@ def ray_task(spec: RunSpec) -> tuple[dict[str, Any], dict[str, bytes]]:
 # --- executors ----------------------------------------------------------------------
 
 Done = Callable[[RunSpec, dict[str, Any]], None]
-
-
-#: how often a run whose worker died is tried again before it is recorded as failed
-RETRIES = 1
-
-
-def run_local(
-    todo: list[RunSpec],
-    out: Path,
-    workers: int,
-    done: Done,
-    target: Callable[[RunSpec, str], dict[str, Any]] | None = None,
-) -> None:
-    """A spawn-started pool, fed at most ``workers`` runs at a time.
-
-    A worker that dies (a simulator segfault, the memory killer) breaks the whole pool,
-    and every run in it with it; the pool is replaced and only the runs that were in
-    flight are tried again, each alone, so the run that killed its worker is the one
-    that is recorded as failed (after :data:`RETRIES` tries) and the others carry on.
-    Keeping the pool's queue no longer than its workers is what bounds the damage: a
-    run handed to the pool's queue dies with it too.
-    """
-    import collections
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-    from concurrent.futures.process import BrokenProcessPool
-
-    run = target or execute
-    ctx = multiprocessing.get_context("spawn")
-    cancel = ctx.Event()
-    queue = collections.deque(todo)
-    suspects: collections.deque[RunSpec] = collections.deque()  # in flight at a crash
-    tries: dict[str, int] = {}
-    while queue or suspects:
-        pool = ProcessPoolExecutor(
-            workers, mp_context=ctx, initializer=worker_init, initargs=(cancel,)
-        )
-        pending: dict[Future[dict[str, Any]], RunSpec] = {}
-        broken = False
-        try:
-            while (queue or suspects or pending) and not broken:
-                while _room(pending, suspects, queue, tries, workers):
-                    spec = suspects.popleft() if suspects else queue.popleft()
-                    pending[pool.submit(run, spec, str(out / "runs" / spec.name))] = spec
-                finished_now, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished_now:
-                    spec = pending.pop(fut)
-                    try:
-                        done(spec, fut.result())
-                    except BrokenProcessPool:
-                        broken = True
-                        _died(spec, tries, suspects, done)
-            for fut, spec in pending.items():  # the rest of a broken pool's runs
-                try:
-                    done(spec, fut.result())
-                except BrokenProcessPool:
-                    _died(spec, tries, suspects, done)
-        except BaseException:
-            # Ctrl-C: nothing new starts (the event stops what the pool has queued), and
-            # the runs in progress are interrupted (SIGINT to each worker, for a SIGINT
-            # that reached only this process); they record it and the workers exit
-            cancel.set()
-            _interrupt_workers(pool)
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
-        pool.shutdown(wait=True)
-
-
-def _room(
-    pending: dict[Any, RunSpec], suspects: Any, queue: Any, tries: dict[str, int], workers: int
-) -> bool:
-    """Whether another run may go to the pool now: a run tried again after a crash
-    runs alone (a second crash then names it), the others up to one per worker."""
-    if not pending:
-        return bool(suspects or queue)
-    if suspects or any(spec.name in tries for spec in pending.values()):
-        return False
-    return bool(queue) and len(pending) < workers
-
-
-def _died(spec: RunSpec, tries: dict[str, int], suspects: Any, done: Done) -> None:
-    """A run whose pool broke: tried again alone, or failed once it has had its tries."""
-    tries[spec.name] = tries.get(spec.name, 0) + 1
-    if tries[spec.name] > RETRIES:
-        error = f"worker process died {tries[spec.name]} times (a crash or the memory limit)"
-        done(spec, {"status": "failed", "error": error, "wall_s": None})
-    else:
-        suspects.append(spec)
-
-
-def _interrupt_workers(pool: Any) -> None:
-    """SIGINT to each live worker of ``pool`` (an idle one ignores it)."""
-    import contextlib
-    import signal
-
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
-        if proc.is_alive() and proc.pid is not None:
-            with contextlib.suppress(OSError):  # it exited meanwhile
-                os.kill(proc.pid, signal.SIGINT)
 
 
 def run_ray(

@@ -109,7 +109,8 @@ def _execute(
     finished run elsewhere (a log), and each failure's error as it happens."""
     from contextlib import ExitStack
 
-    from tauframe.experiments.executors import run_local, run_ray
+    from tauframe.experiments.executors import run_ray
+    from tauframe.experiments.local import run_local
 
     with ExitStack() as stack:
         advance: Callable[[], None] | None = None
