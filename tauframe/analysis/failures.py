@@ -12,9 +12,12 @@ that happened to be in force at the end:
 3. ``collision after a wrong-way turn``: the last committed turn before the
    collision went against the world's next corner (needs the platform's centre
    line, which the pybullet worlds record in summary.json);
-4. ``collision within 3 s of the blind fallback``: features were lost just before;
-5. ``collision in a committed turn``;
-6. ``collision on the <law> law``: the law of the last act phase.
+4. ``collision after a turn stall``: within 5 s of a stretch where the body did not
+   answer its turn command (:func:`turn_stalls`: the simulated skid-steer can glide
+   straight on with its wheels turning against each other, docs/simulation.md);
+5. ``collision within 3 s of the blind fallback``: features were lost just before;
+6. ``collision in a committed turn``;
+7. ``collision on the <law> law``: the law of the last act phase.
 
 Everything is read, never re-run; a run directory without frames.csv gets the
 summary's outcome only.
@@ -37,6 +40,13 @@ BLIND_S = 3.0
 NEAR_CORNER_WIDTHS = 1.5
 #: when the platform does not say how wide the corridor is
 DEFAULT_WIDTH_M = 3.85
+#: a turn stall: over STALL_S of the run the commanded turn (the integral of u) is at
+#: least STALL_MIN_RAD and the body's heading moved less than STALL_FRACTION of it
+STALL_S = 1.5
+STALL_MIN_RAD = 0.5
+STALL_FRACTION = 0.15
+#: a collision this soon after a turn stall ended is the stall's
+STALL_RECENT_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -47,6 +57,7 @@ class Attribution:
     kind: str | None
     turns: int = 0
     wrong_way: int = 0
+    stalled_s: float = 0.0  # time in turn stalls (:func:`turn_stalls`)
 
 
 def attribute(run_dir: Path, summary: dict[str, Any]) -> Attribution:
@@ -55,15 +66,21 @@ def attribute(run_dir: Path, summary: dict[str, Any]) -> Attribution:
     platform = summary.get("platform") if isinstance(summary.get("platform"), dict) else {}
     judged = judge_turns(rows, platform or {})
     turns, wrong = len(judged), sum(not ok for _, ok in judged)
+    stalls = turn_stalls(rows)
+    stalled = round(sum(b - a for a, b in stalls), 2)
     if summary.get("success", True) and summary.get("outcome") in (None, "goal"):
-        return Attribution(None, turns, wrong)
+        return Attribution(None, turns, wrong, stalled)
     outcome = summary.get("outcome")
     if outcome != "collision":
-        return Attribution(str(outcome or "failed"), turns, wrong)
-    return Attribution(collision_kind(rows, judged), turns, wrong)
+        return Attribution(str(outcome or "failed"), turns, wrong, stalled)
+    return Attribution(collision_kind(rows, judged, stalls), turns, wrong, stalled)
 
 
-def collision_kind(rows: list[dict[str, str]], judged: list[tuple[float, bool]]) -> str:
+def collision_kind(
+    rows: list[dict[str, str]],
+    judged: list[tuple[float, bool]],
+    stalls: list[tuple[float, float]] | None = None,
+) -> str:
     """The kind of a collision at the end of ``rows`` (see the module's docstring)."""
     if not rows:
         return "collision"
@@ -72,6 +89,8 @@ def collision_kind(rows: list[dict[str, str]], judged: list[tuple[float, bool]])
         return f"collision in the first {START_S:g} s"
     if judged and not judged[-1][1]:
         return "collision after a wrong-way turn"
+    if stalls and stalls[-1][1] >= t_end - STALL_RECENT_S:
+        return "collision after a turn stall"
     recent = [r for r in rows if (number(r.get("t")) or 0.0) >= t_end - BLIND_S]
     if any(r.get("law") == "blind" for r in recent):
         return f"collision within {BLIND_S:g} s of the blind fallback"
@@ -119,6 +138,49 @@ def committed_turns(
     return out
 
 
+def turn_stalls(rows: list[dict[str, str]]) -> list[tuple[float, float]]:
+    """(start, end) of each stretch in which the body did not answer its turn command:
+    every ``STALL_S`` window in it commanded at least ``STALL_MIN_RAD`` of turn (u
+    integrated over the frames, in place or driving) and the heading (``yaw``, the
+    platform's truth) moved less than ``STALL_FRACTION`` of that, or the other way.
+
+    Why: a failure that is the body's, not the method's, must say so. The simulated
+    skid-steer, entering a committed turn at speed, can glide straight on for seconds
+    at u = 1 (a gaze ablation run, S, seed 15: 0.04 rad in 3.3 s), and such runs failed
+    far more often than the others (docs/simulation.md). A run without a yaw (a replay
+    of recorded data) has no stalls."""
+    t: list[float] = []
+    u: list[float] = []
+    yaw: list[float] = []
+    for row in rows:
+        tt, uu, yy = number(row.get("t")), number(row.get("u")), number(row.get("yaw"))
+        if tt is None or uu is None or yy is None:
+            return []
+        t.append(tt)
+        u.append(uu)
+        yaw.append(yy)
+    out: list[tuple[float, float]] = []
+    lo = 0
+    asked = moved = 0.0  # over frames lo .. hi - 1, each to the next
+    for hi in range(1, len(t)):
+        asked += u[hi - 1] * (t[hi] - t[hi - 1])
+        moved += math.remainder(yaw[hi] - yaw[hi - 1], math.tau)
+        while t[hi] - t[lo] > STALL_S + 1e-9:
+            asked -= u[lo] * (t[lo + 1] - t[lo])
+            moved -= math.remainder(yaw[lo + 1] - yaw[lo], math.tau)
+            lo += 1
+        if t[hi] - t[lo] < STALL_S - 0.5 * (t[hi] - t[hi - 1]):
+            continue  # not a whole window yet
+        toward = moved if asked > 0 else -moved  # the heading change the way asked
+        if abs(asked) >= STALL_MIN_RAD and toward < STALL_FRACTION * abs(asked):
+            first = next((k for k in range(lo, hi) if u[k] != 0.0), lo)
+            start = t[first]  # from the first frame that asked for a turn
+            if out and start <= out[-1][1]:
+                start = out.pop()[0]
+            out.append((start, t[hi]))
+    return out
+
+
 def corner_way(pts: list[tuple[float, float]], x: float, y: float, within: float) -> float | None:
     """+1 (left) or -1 (right): the way the centre line turns at its interior vertex
     nearest to (x, y), if that vertex is within ``within`` metres; else None."""
@@ -149,6 +211,26 @@ def failure_table(rows: list[dict[str, Any]]) -> tuple[list[str], list[list[str]
         per = [sum(r["failure"] == kind and r.get("world") == w for r in failed) for w in worlds]
         cells.append([kind, *(str(n) if n else "" for n in per), str(kinds[kind])])
     return head, cells
+
+
+def stall_line(rows: list[dict[str, Any]]) -> str | None:
+    """results.md's line on turn stalls (:func:`turn_stalls`), when a run had one: how
+    many runs, and how often they failed against the runs without one."""
+    judged = [r for r in rows if r.get("stalled_s") not in (None, "")]
+    stalled = [r for r in judged if (number(r.get("stalled_s")) or 0.0) > 0.0]
+    if not stalled:
+        return None
+    others = [r for r in judged if r not in stalled]
+
+    def failed(group: list[dict[str, Any]]) -> str:
+        n = sum(bool(r.get("failure")) for r in group)
+        return f"{n} of {len(group)} failed" if group else "none"
+
+    return (
+        f"Runs with a turn stall (the body did not answer its turn command for"
+        f" {STALL_S:g} s or more): {len(stalled)} of {len(judged)}; {failed(stalled)}"
+        f" (without one: {failed(others)})."
+    )
 
 
 def _frames(path: Path) -> list[dict[str, str]]:

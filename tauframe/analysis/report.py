@@ -21,7 +21,7 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-from tauframe.analysis.failures import attribute, failure_table
+from tauframe.analysis.failures import attribute, failure_table, stall_line
 from tauframe.errors import DataError, UserError
 from tauframe.extend.registry import suggest
 
@@ -100,6 +100,7 @@ def collect(sweep_dir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
                 why = attribute(folder, summary)
                 row["failure"] = why.kind or ""
                 row["turns_judged"], row["wrong_way_turns"] = why.turns, why.wrong_way
+                row["stalled_s"] = why.stalled_s
         elif (folder / "error.txt").is_file():
             lines = (folder / "error.txt").read_text().strip().splitlines()
             row["status"], row["error"] = "failed", lines[-1] if lines else "failed"
@@ -254,7 +255,8 @@ def failure_lines(rows: list[dict[str, Any]]) -> list[str]:
             f" ({100.0 * wrong / judged:.1f} %).",
             "",
         ]
-    return lines
+    stalls = stall_line(rows)
+    return [*lines, stalls, ""] if stalls else lines
 
 
 def _cell(value: Any) -> Any:

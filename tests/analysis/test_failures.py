@@ -4,12 +4,19 @@ turns judged against the world's corner, from the run directory alone."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from tauframe.analysis.failures import attribute, collision_kind, corner_way, judge_turns
+from tauframe.analysis.failures import (
+    attribute,
+    collision_kind,
+    corner_way,
+    judge_turns,
+    turn_stalls,
+)
 from tauframe.analysis.report import write_results
 
 HEADER = "frame,t,phase,env,law,v,u,x,y,yaw"
@@ -18,12 +25,18 @@ L_LEFT = {"centreline": [[0.0, 0.0], [8.0, 0.0], [8.0, 7.0]], "width_m": 3.0}
 
 
 def frames(
-    folder: Path, end_s: float, turn_at: float | None, turn_u: float, last_law: str = "corner"
+    folder: Path,
+    end_s: float,
+    turn_at: float | None,
+    turn_u: float,
+    last_law: str = "corner",
+    answer: float = 1.0,
 ) -> None:
     """Sense/act cycles of 0.4 / 0.2 s at 1 m/s along y = 0; from ``turn_at`` the act
-    phases are a committed turn with ``turn_u``, the last second runs ``last_law``."""
+    phases are a committed turn with ``turn_u``, the last second runs ``last_law``.
+    The heading turns by ``answer`` of what was commanded (0: a body that glides on)."""
     folder.mkdir(parents=True, exist_ok=True)
-    rows, k, t = [HEADER], 0, 0.0
+    rows, k, t, yaw = [HEADER], 0, 0.0, 0.0
     while t <= end_s + 1e-9:
         act = (t % 0.6) >= 0.4 - 1e-9
         turning = turn_at is not None and t >= turn_at
@@ -31,8 +44,8 @@ def frames(
         law = last_law if t >= end_s - 1.0 else ("corner" if turning else "balance")
         u = turn_u if turning and act else 0.0
         phase = "act" if act else "sense"
-        rows.append(f"{k},{t:.3f},{phase},{env},{law},1.0,{u},{min(t, 8.0):.3f},0.0,0.0")
-        k, t = k + 1, t + 0.1
+        rows.append(f"{k},{t:.3f},{phase},{env},{law},1.0,{u},{min(t, 8.0):.3f},0.0,{yaw:.4f}")
+        k, t, yaw = k + 1, t + 0.1, yaw + answer * u * 0.1
     (folder / "frames.csv").write_text("\n".join(rows) + "\n")
 
 
@@ -61,6 +74,36 @@ def test_attribute_blind_fallback_before_a_collision(tmp_path: Path) -> None:
         1,
         0,
     )
+
+
+def test_attribute_a_body_that_did_not_answer_its_turn_is_a_turn_stall(tmp_path: Path) -> None:
+    frames(tmp_path, end_s=12.0, turn_at=7.0, turn_u=1.5, answer=0.1)  # 10 %: a glide
+    why = attribute(tmp_path, summary("collision"))
+    assert why.kind == "collision after a turn stall"
+    # from the first act phase of the turn (7.0 s) to the end: 2.5 rad asked, 0.25 turned
+    assert why.stalled_s == pytest.approx(4.9, abs=0.05), why.stalled_s
+    frames(tmp_path, end_s=12.0, turn_at=7.0, turn_u=1.5, answer=0.3)  # a slow body
+    slow = attribute(tmp_path, summary("collision"))
+    assert (slow.kind, slow.stalled_s) == ("collision in a committed turn", 0.0)
+
+
+def test_turn_stalls_need_a_whole_window_of_asked_turn() -> None:
+    def rows(us: list[float], answer: float) -> list[dict[str, str]]:
+        out, yaw = [], 0.0
+        for k, u in enumerate(us):
+            out.append({"t": f"{k / 15:.4f}", "u": str(u), "yaw": f"{yaw:.5f}"})
+            yaw = math.remainder(yaw + answer * u / 15, math.tau)
+        return out
+
+    assert turn_stalls(rows([1.0] * 20, 0.0)) == []  # 1.27 s: shorter than a window
+    (stall,) = turn_stalls(rows([0.0] * 10 + [1.0] * 40, 0.05))
+    assert stall[0] == pytest.approx(10 / 15, abs=1e-3)  # the first frame asking to turn
+    assert stall[1] == pytest.approx(49 / 15, abs=1e-3)
+    assert turn_stalls(rows([-1.0] * 40, 0.5)) == []  # half the asked turn: a lagging body
+    assert turn_stalls(rows([0.3] * 40, 0.0)) == []  # 0.45 rad asked per window: too little
+    assert turn_stalls(rows([1.0] * 60, -0.5)) != []  # turning the other way is no answer
+    assert turn_stalls(rows([1.0] * 60, 1.0)) == []  # across +-pi: still the asked turn
+    assert turn_stalls([{"t": "0", "u": "1", "yaw": ""}] * 40) == []  # no heading recorded
 
 
 @pytest.mark.parametrize(
@@ -100,7 +143,8 @@ def test_write_results_tables_the_failures_by_world(tmp_path: Path) -> None:
     cases = [("L", 1.0, "goal"), ("L", -1.0, "collision"), ("U", -1.0, "collision")]
     for i, (world, u, outcome) in enumerate(cases):
         name = f"v/{world}/seed{i}"
-        frames(tmp_path / "runs" / name, 9.0, 7.0, u, "blind")
+        # the third body glides on through its turn: a stall, after the wrong-way turn
+        frames(tmp_path / "runs" / name, 9.0, 7.0, u, "blind", answer=0.0 if i == 2 else 1.0)
         (tmp_path / "runs" / name / "summary.json").write_text(json.dumps(summary(outcome)))
         runs.append({"name": name, "variant": "v", "world": world, "seed": i, "params": {}})
     (tmp_path / "sweep.json").write_text(json.dumps({"sweep": "s.yaml", "runs": runs}))
@@ -110,3 +154,6 @@ def test_write_results_tables_the_failures_by_world(tmp_path: Path) -> None:
     assert "| failure | L | U | all |" in md
     assert "| collision after a wrong-way turn | 1 | 1 | 2 |" in md
     assert "Committed turns near a corner: 3; against the corner's way: 2 (66.7 %)." in md
+    assert [r["stalled_s"] for r in rows] == [0.0, 0.0, pytest.approx(1.9, abs=0.05)]
+    assert "with a turn stall (the body did not answer its turn command for 1.5 s or more):" in md
+    assert "1 of 3; 1 of 1 failed (without one: 1 of 2 failed)." in md

@@ -10,6 +10,10 @@ matches the analytic solution with zero lateral friction, so it is not done.
 The skid-steer base (Jackal-sized, four velocity-controlled wheels with friction)
 is the optional dynamic model: a skid-steer robot turns by slipping its wheels,
 which lets one see how the steering laws cope with a turn rate they only command.
+Its contacts use pybullet's pyramid friction (``friction_model``): under the cone
+model, pybullet's default, a body that enters a turn at speed can glide straight on
+for seconds, wheels turning against each other, with the friction of a sliding
+wheel spent sideways instead of against its slip (docs/simulation.md).
 """
 
 from __future__ import annotations
@@ -34,11 +38,20 @@ class SkidSteerConfig(BaseModel):
     wheel_radius_m: float = Field(0.098, gt=0.0)
     track_m: float = Field(0.376, gt=0.0, description="distance between wheel centres")
     track_factor: float = Field(
-        2.0, ge=1.0, description="wheel speeds for u use track_m x this (skid-steer slip)"
+        1.5,
+        ge=1.0,
+        description="wheel speeds for u use track_m x this (skid-steer slip; 1.5 like the "
+        "Jackal's wheel_separation_multiplier; 2.0 before 2026-12-24, with cone friction)",
     )
     wheelbase_m: float = Field(0.262, gt=0.0)
     max_torque_nm: float = Field(20.0, gt=0.0, description="per wheel")
     friction: float = Field(0.8, ge=0.0, description="wheel-ground lateral friction")
+    friction_model: Literal["pyramid", "cone"] = Field(
+        "pyramid",
+        description="pybullet's contact friction: pyramid (each direction clamped alone) "
+        "or cone, pybullet's default, under which the body can glide straight on through "
+        "a turn (docs/simulation.md; every skid-steer figure before 2026-12-24)",
+    )
     physics_hz: float = Field(240.0, gt=0.0)
 
 
@@ -162,6 +175,9 @@ class SkidSteer:
         )
         for j in range(-1, n):
             p.changeDynamics(self.body, j, lateralFriction=cfg.friction)
+        # the client's setting, but only this body has friction contacts (the unicycle
+        # is placed, not driven by contacts), so it is the skid-steer's to choose
+        p.setPhysicsEngineParameter(enableConeFriction=int(cfg.friction_model == "cone"))
         for j in range(n):
             p.setJointMotorControl2(self.body, j, p.VELOCITY_CONTROL, targetVelocity=0, force=0)
         self.v = 0.0

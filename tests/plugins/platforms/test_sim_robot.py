@@ -77,7 +77,12 @@ def test_unicycle_state_reports_the_last_step() -> None:
 
 
 @pytest.mark.sim
-def test_skid_steer_drives_and_turns_with_the_commanded_sign() -> None:
+@pytest.mark.parametrize(("friction", "track_factor"), [("pyramid", 1.5), ("cone", 2.0)])
+def test_skid_steer_drives_and_turns_with_the_commanded_sign(
+    friction: str, track_factor: float
+) -> None:
+    """The default body (pyramid friction, track factor 1.5) and the one every
+    skid-steer figure before 2026-12-24 used (cone, 2.0)."""
     from tauframe.plugins.platforms.pybullet_sim.renderer import connect
 
     conn = connect("tiny", False)
@@ -88,7 +93,8 @@ def test_skid_steer_drives_and_turns_with_the_commanded_sign() -> None:
         p.createMultiBody(0, plane, -1, [0, 0, 0])
         from tauframe.plugins.platforms.pybullet_sim.robot import SkidSteer
 
-        robot = SkidSteer(p, SkidSteerConfig(), 0.0, 0.0, 0.0, visible=False)
+        cfg = SkidSteerConfig(friction_model=friction, track_factor=track_factor)  # type: ignore[arg-type]
+        robot = SkidSteer(p, cfg, 0.0, 0.0, 0.0, visible=False)
         for _ in range(30):  # settle on the floor, then 2 s straight at 0.5 m/s
             robot.step(0.0, 0.0, 1 / 30)
         for _ in range(60):
@@ -101,9 +107,17 @@ def test_skid_steer_drives_and_turns_with_the_commanded_sign() -> None:
             before = robot.state().yaw
             robot.step(0.5, 0.5, 1 / 30)
             rates.append((robot.state().yaw - before) * 30)
-        # skid-to-turn: the body first sticks, then slips into the commanded rate
-        assert 0.0 < rates[5] < 0.25, rates
-        assert 0.35 < float(np.mean(rates[-10:])) < 0.8, rates  # the slip over-shoots a bit
+        assert 0.0 < rates[0] < 0.25, rates  # skid-to-turn: the body first sticks
+        if friction == "pyramid":
+            # measured: 0.10 rad/s in the first frame, 0.64 by the sixth, then
+            # oscillating about the commanded rate (0.32-0.69; mean 0.48 over the 3 s)
+            assert rates[5] > 0.4, rates
+            assert 0.4 < float(np.mean(rates)) < 0.6, rates
+        else:
+            # the cone (pybullet's default) creeps: 0.07 rad/s to 0.7 over the 3 s
+            assert rates[5] < 0.25, rates
+            assert 0.35 < float(np.mean(rates[-10:])) < 0.8, rates
+            assert float(np.mean(rates)) < 0.45, rates
         for _ in range(30):
             robot.step(0.5, -0.5, 1 / 30)
         assert robot.state().omega[2] < 0.2  # reversing the command reverses the turn
