@@ -9,12 +9,13 @@ that happened to be in force at the end:
 
 1. ``timeout``, or another non-goal outcome, as the summary says;
 2. ``collision in the first 3 s``: the start pose (off-centre, yawed) left no room;
-3. ``collision after a wrong-way turn``: the last committed turn before the
+3. ``collision after a turn stall``: within 5 s of a stretch where the body did not
+   answer its turn command (:func:`turn_stalls`: the simulated skid-steer could glide
+   straight on with its wheels turning against each other, docs/simulation.md) —
+   before the turn's direction, as a body that did not turn says nothing of it;
+4. ``collision after a wrong-way turn``: the last committed turn before the
    collision went against the world's next corner (needs the platform's centre
    line, which the pybullet worlds record in summary.json);
-4. ``collision after a turn stall``: within 5 s of a stretch where the body did not
-   answer its turn command (:func:`turn_stalls`: the simulated skid-steer can glide
-   straight on with its wheels turning against each other, docs/simulation.md);
 5. ``collision within 3 s of the blind fallback``: features were lost just before;
 6. ``collision in a committed turn``;
 7. ``collision on the <law> law``: the law of the last act phase.
@@ -57,7 +58,7 @@ class Attribution:
     kind: str | None
     turns: int = 0
     wrong_way: int = 0
-    stalled_s: float = 0.0  # time in turn stalls (:func:`turn_stalls`)
+    stalled_s: float | None = 0.0  # time in turn stalls; None: no heading recorded
 
 
 def attribute(run_dir: Path, summary: dict[str, Any]) -> Attribution:
@@ -66,8 +67,9 @@ def attribute(run_dir: Path, summary: dict[str, Any]) -> Attribution:
     platform = summary.get("platform") if isinstance(summary.get("platform"), dict) else {}
     judged = judge_turns(rows, platform or {})
     turns, wrong = len(judged), sum(not ok for _, ok in judged)
-    stalls = turn_stalls(rows)
-    stalled = round(sum(b - a for a, b in stalls), 2)
+    found = turn_stalls(rows)
+    stalls = found or []
+    stalled = None if found is None else round(sum(b - a for a, b in stalls), 2)
     if summary.get("success", True) and summary.get("outcome") in (None, "goal"):
         return Attribution(None, turns, wrong, stalled)
     outcome = summary.get("outcome")
@@ -87,10 +89,10 @@ def collision_kind(
     t_end = number(rows[-1].get("t")) or 0.0
     if t_end < START_S:
         return f"collision in the first {START_S:g} s"
-    if judged and not judged[-1][1]:
-        return "collision after a wrong-way turn"
     if stalls and stalls[-1][1] >= t_end - STALL_RECENT_S:
         return "collision after a turn stall"
+    if judged and not judged[-1][1]:
+        return "collision after a wrong-way turn"
     recent = [r for r in rows if (number(r.get("t")) or 0.0) >= t_end - BLIND_S]
     if any(r.get("law") == "blind" for r in recent):
         return f"collision within {BLIND_S:g} s of the blind fallback"
@@ -138,7 +140,7 @@ def committed_turns(
     return out
 
 
-def turn_stalls(rows: list[dict[str, str]]) -> list[tuple[float, float]]:
+def turn_stalls(rows: list[dict[str, str]]) -> list[tuple[float, float]] | None:
     """(start, end) of each stretch in which the body did not answer its turn command:
     every ``STALL_S`` window in it commanded at least ``STALL_MIN_RAD`` of turn (u
     integrated over the frames, in place or driving) and the heading (``yaw``, the
@@ -147,15 +149,17 @@ def turn_stalls(rows: list[dict[str, str]]) -> list[tuple[float, float]]:
     Why: a failure that is the body's, not the method's, must say so. The simulated
     skid-steer, entering a committed turn at speed, can glide straight on for seconds
     at u = 1 (a gaze ablation run, S, seed 15: 0.04 rad in 3.3 s), and such runs failed
-    far more often than the others (docs/simulation.md). A run without a yaw (a replay
-    of recorded data) has no stalls."""
+    far more often than the others (docs/simulation.md). None for a run without a yaw
+    (a replay of recorded data) or without frames: not known, not stall-free."""
+    if not rows:
+        return None
     t: list[float] = []
     u: list[float] = []
     yaw: list[float] = []
     for row in rows:
         tt, uu, yy = number(row.get("t")), number(row.get("u")), number(row.get("yaw"))
         if tt is None or uu is None or yy is None:
-            return []
+            return None
         t.append(tt)
         u.append(uu)
         yaw.append(yy)
@@ -169,12 +173,14 @@ def turn_stalls(rows: list[dict[str, str]]) -> list[tuple[float, float]]:
             asked -= u[lo] * (t[lo + 1] - t[lo])
             moved -= math.remainder(yaw[lo + 1] - yaw[lo], math.tau)
             lo += 1
-        if t[hi] - t[lo] < STALL_S - 0.5 * (t[hi] - t[hi - 1]):
-            continue  # not a whole window yet
+        # not a whole window yet (at 15 Hz a window is 22 intervals, 1.4667 s: exactly
+        # half a frame short, so the comparison needs a margin against rounding)
+        if t[hi] - t[lo] < STALL_S - 0.5 * (t[hi] - t[hi - 1]) - 1e-6:
+            continue
         toward = moved if asked > 0 else -moved  # the heading change the way asked
         if abs(asked) >= STALL_MIN_RAD and toward < STALL_FRACTION * abs(asked):
-            first = next((k for k in range(lo, hi) if u[k] != 0.0), lo)
-            start = t[first]  # from the first frame that asked for a turn
+            first = next((k for k in range(lo, hi) if u[k] * asked > 0.0), lo)
+            start = t[first]  # from the first frame that asked for this turn
             if out and start <= out[-1][1]:
                 start = out.pop()[0]
             out.append((start, t[hi]))

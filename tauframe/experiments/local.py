@@ -89,7 +89,10 @@ def run_local(
 
     def start() -> _Worker:
         here, there = ctx.Pipe()
-        process = ctx.Process(target=serve, args=(there, cancel, target), name="tauframe-run")
+        # daemonic: should the driver itself die, the interpreter ends them, not waits
+        process = ctx.Process(
+            target=serve, args=(there, cancel, target), name="tauframe-run", daemon=True
+        )
         process.start()
         there.close()  # the worker's end lives in the worker: EOF here when it dies
         worker = _Worker(process, here)
@@ -109,28 +112,36 @@ def run_local(
         else:
             queue.appendleft(spec)  # next, in another process
 
+    #: results read off the pipes and not yet reported: a Ctrl-C inside ``done`` must
+    #: not lose the others that finished with it (they are reported before the drain)
+    unreported: collections.deque[tuple[RunSpec, dict[str, Any]]] = collections.deque()
     try:
         while queue or _busy(pool):
             while queue and len(_busy(pool)) < workers:
                 idle = [w for w in pool if w.spec is None]
                 worker = idle[0] if idle else start()
                 spec = queue.popleft()
+                worker.spec = spec  # before the send: a Ctrl-C after it interrupts this run
                 try:
                     worker.conn.send((spec, str(out / "runs" / spec.name)))
                 except OSError:  # it died idle: not the run's fault, no try counted
+                    worker.spec = None
                     queue.appendleft(spec)
                     died(worker)
                     continue
-                worker.spec = spec
             for worker, result in _collect(pool, timeout=None):
                 if result is None:
                     died(worker)
                 else:
                     held, worker.spec = worker.spec, None
                     assert held is not None
-                    done(held, result)
+                    unreported.append((held, result))
+            while unreported:
+                done(*unreported.popleft())
     except BaseException:
         cancel.set()
+        while unreported:
+            done(*unreported.popleft())
         _drain(pool, done)
         raise
     finally:
@@ -182,13 +193,22 @@ def _drain(pool: list[_Worker], done: Done) -> None:
 
 
 def _stop(pool: list[_Worker]) -> None:
-    """Every worker told to stop, then joined; one that does not stop in time (a run
-    still going after a failed drain) is terminated, then killed."""
+    """Every worker told to stop, then joined within one shared :data:`STOP_S`; those
+    still alive then (a run still going after a drain that ran out) are terminated
+    together, and killed if they do not go."""
+    import time
+
     for worker in pool:
         with contextlib.suppress(OSError):
             worker.conn.send(None)
+    deadline = time.monotonic() + STOP_S
     for worker in pool:
-        _reap(worker, STOP_S)
+        worker.process.join(max(deadline - time.monotonic(), 0.0))
+    for worker in pool:
+        if worker.process.is_alive():
+            worker.process.terminate()
+    for worker in pool:
+        _reap(worker, 5.0)
     pool.clear()
 
 

@@ -103,7 +103,12 @@ def test_turn_stalls_need_a_whole_window_of_asked_turn() -> None:
     assert turn_stalls(rows([0.3] * 40, 0.0)) == []  # 0.45 rad asked per window: too little
     assert turn_stalls(rows([1.0] * 60, -0.5)) != []  # turning the other way is no answer
     assert turn_stalls(rows([1.0] * 60, 1.0)) == []  # across +-pi: still the asked turn
-    assert turn_stalls([{"t": "0", "u": "1", "yaw": ""}] * 40) == []  # no heading recorded
+    no_yaw = [{"t": f"{k / 15:.4f}", "u": "1", "yaw": ""} for k in range(40)]
+    assert turn_stalls(no_yaw) is None  # no heading recorded: not known, not stall-free
+    assert turn_stalls([]) is None
+    # at 15 Hz a window is 22 intervals (1.4667 s): one window long is a stall too
+    (short,) = turn_stalls(rows([1.0] * 23, 0.0))
+    assert short == (0.0, pytest.approx(22 / 15, abs=1e-3))
 
 
 @pytest.mark.parametrize(
@@ -149,10 +154,16 @@ def test_write_results_tables_the_failures_by_world(tmp_path: Path) -> None:
         runs.append({"name": name, "variant": "v", "world": world, "seed": i, "params": {}})
     (tmp_path / "sweep.json").write_text(json.dumps({"sweep": "s.yaml", "runs": runs}))
     rows = write_results(tmp_path)
-    assert [r["failure"] for r in rows] == ["", *["collision after a wrong-way turn"] * 2]
+    # a body that did not turn says nothing of the turn's direction: the stall first
+    assert [r["failure"] for r in rows] == [
+        "",
+        "collision after a wrong-way turn",
+        "collision after a turn stall",
+    ]
     md = (tmp_path / "results.md").read_text()
     assert "| failure | L | U | all |" in md
-    assert "| collision after a wrong-way turn | 1 | 1 | 2 |" in md
+    assert "| collision after a wrong-way turn | 1 |  | 1 |" in md
+    assert "| collision after a turn stall |  | 1 | 1 |" in md
     assert "Committed turns near a corner: 3; against the corner's way: 2 (66.7 %)." in md
     assert [r["stalled_s"] for r in rows] == [0.0, 0.0, pytest.approx(1.9, abs=0.05)]
     assert "with a turn stall (the body did not answer its turn command for 1.5 s or more):" in md
