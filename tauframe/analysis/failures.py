@@ -222,11 +222,11 @@ def failure_table(rows: list[dict[str, Any]]) -> tuple[list[str], list[list[str]
 def stall_line(rows: list[dict[str, Any]]) -> str | None:
     """results.md's line on turn stalls (:func:`turn_stalls`), when a run had one: how
     many runs, and how often they failed against the runs without one."""
-    judged = [r for r in rows if r.get("stalled_s") not in (None, "")]
-    stalled = [r for r in judged if (number(r.get("stalled_s")) or 0.0) > 0.0]
+    known = [r for r in rows if r.get("stalled_s") not in (None, "")]
+    stalled = [r for r in known if (number(r.get("stalled_s")) or 0.0) > 0.0]
     if not stalled:
         return None
-    others = [r for r in judged if r not in stalled]
+    others = [r for r in known if not (number(r.get("stalled_s")) or 0.0) > 0.0]
 
     def failed(group: list[dict[str, Any]]) -> str:
         n = sum(bool(r.get("failure")) for r in group)
@@ -234,7 +234,7 @@ def stall_line(rows: list[dict[str, Any]]) -> str | None:
 
     return (
         f"Runs with a turn stall (the body did not answer its turn command for"
-        f" {STALL_S:g} s or more): {len(stalled)} of {len(judged)}; {failed(stalled)}"
+        f" {STALL_S:g} s or more): {len(stalled)} of {len(known)}; {failed(stalled)}"
         f" (without one: {failed(others)})."
     )
 

@@ -74,7 +74,7 @@ def clear(run_dir: Path) -> None:
 _ACTIVE = False  # a run is in progress in this worker: SIGINT interrupts it
 _INTERRUPTED = False  # ...once: a second SIGINT (the terminal's and the driver's) must
 # not break into the run's own cleanup (frames.csv, summary.json)
-_CANCEL: Any = None  # the pool's cancel event (set on Ctrl-C by the driver or a worker)
+_CANCEL: Any = None  # the sweep's cancel event (set on Ctrl-C by the driver or a worker)
 _SIGINT_SEEN = False  # this worker got a SIGINT: the sweep is being interrupted
 
 
@@ -104,7 +104,7 @@ def worker_init(cancel: Any = None) -> None:
     """Single-threaded numerics, set before numpy and OpenCV are imported, and a
     SIGINT that interrupts a run (which then records it) but not an idle worker.
     ``cancel`` is an event the driver sets on Ctrl-C: a run that a worker picks up
-    after it (the pool queues runs ahead) returns at once without starting."""
+    after it returns at once without starting."""
     import signal
     import sys
 

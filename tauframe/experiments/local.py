@@ -195,7 +195,7 @@ def _drain(pool: list[_Worker], done: Done) -> None:
 def _stop(pool: list[_Worker]) -> None:
     """Every worker told to stop, then joined within one shared :data:`STOP_S`; those
     still alive then (a run still going after a drain that ran out) are terminated
-    together, and killed if they do not go."""
+    together, and killed if they do not go within 5 s."""
     import time
 
     for worker in pool:
@@ -213,12 +213,9 @@ def _stop(pool: list[_Worker]) -> None:
 
 
 def _reap(worker: _Worker, grace: float = 0.0) -> None:
-    process = worker.process
-    process.join(grace if process.is_alive() else None)
-    if process.is_alive():
-        process.terminate()
-        process.join(5.0)
-    if process.is_alive():
-        process.kill()
-        process.join()
+    """Join ``worker`` within ``grace`` seconds, else kill it; close its pipe."""
+    worker.process.join(grace)
+    if worker.process.is_alive():
+        worker.process.kill()
+        worker.process.join()
     worker.conn.close()
