@@ -68,6 +68,10 @@
 # An opening is forgotten when, a second or more after its rise, that side's outer ROI
 # fits its wall along the path again (commit.forget_open_s): on sparse walls a rise of
 # a few features chose corners 6 s later. Seeds 6106 + 6107: 261 -> 265 of 312.
+# The single-wall laws' gain is k 0.5 (1.0 before 2026-12-24): at 1.0 each decision
+# overcorrected the last (u between its limits act phase after act phase), which the
+# skid-steer body, once it followed its commands, turned off its wall and went blind.
+# A blind frame in a sense window's discarded lead does not stop a law's drive.
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -94,9 +98,9 @@ controllers:
       - {left: fl, right: fr, k: 0.1}
       - {left: l, right: r, k: 0.1}
   corner: {type: turn, v: 0.5, max_u: 1.0}
-  wall_left: {type: single_wall, roi: fl, side: left, k: 1.0, c: auto, c_min: 1.0, c_min_m: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
+  wall_left: {type: single_wall, roi: fl, side: left, k: 0.5, c: auto, c_min: 1.0, c_min_m: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
               fallback: l, align_k: 2.0}
-  wall_right: {type: single_wall, roi: fr, side: right, k: 1.0, c: auto, c_min: 1.0, c_min_m: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
+  wall_right: {type: single_wall, roi: fr, side: right, k: 0.5, c: auto, c_min: 1.0, c_min_m: 1.0, c_max: 4.0, v: 1.0, max_u: 1.0,
                fallback: r, align_k: 2.0}
 supervisor:
   redetect: {max_features: 250, min_ratio: 0.7, min_tracks: 100}

@@ -260,12 +260,27 @@ class Supervisor:
         if phase == "sense":
             if cycle != self._window_cycle:  # a new window; an unused old one is stale
                 self._window, self._window_cycle = [], cycle
-            if frac >= self.config.sense_act.discard:
+            settled = frac >= self.config.sense_act.discard
+            if settled:
                 self._window.append(readings)
             env = "blind" if self._at_rest() else self.classify(readings, t)
             # blindness is a safety case: the fallback applies on the frame it is seen,
-            # not at the next decision (the next act phase)
-            if env == "blind" and "blind" not in self._rules:
+            # not at the next decision (the next act phase). Not on a frame the window
+            # discards, with a law in force: the body still turning from the act phase
+            # moves every feature across the image faster than the wall's expansion,
+            # the tau stage drops them all, and the stop that followed left the robot
+            # rotating in place where no tau can be measured (single walls, skid-steer:
+            # the first blind frame of every failing run, 2nd frame of a sense window).
+            # A committed manoeuvre's fallback is not that stop but its turn in place,
+            # which keeps it off the wall it is turning by: it stays (driven on through
+            # the leads, the unicycle hit the wall of a 135 degree corner, seed 6108)
+            spun = (
+                not settled
+                and self._law is not None
+                and self.manoeuvre is None
+                and not self._at_rest()
+            )
+            if env == "blind" and "blind" not in self._rules and not spun:
                 return Decision(self._blind_command(t, phase, readings), env)
             law = self._law if self._law is not None or self._blind else self.wanted(env)
             if law is None:

@@ -241,3 +241,19 @@ def test_direction_from_the_wall_that_ended(
     frames = drive(sup, [(CORRIDOR, 1.3), (view, 1.3), (corner, 0.65)], None)
     us = [d.command.u for _, d, _ in frames if d.env == "turn" and d.command.phase == "act"]
     assert us and all(u * expected > 0 for u in us)
+
+
+def test_blind_frame_in_a_sense_lead_turns_a_committed_manoeuvre_in_place() -> None:
+    """The discarded lead's blind frames do not stop a law's drive (test_supervisor),
+    but a committed manoeuvre's fallback, its turn in place, still applies there:
+    driven on through the leads, the unicycle hit the wall of a 135 degree corner
+    (every world kind, seed 6108)."""
+    lead = round(2.6 * FPS) + 1  # the second frame of the window begun at 2.6 s
+    script = [(CORRIDOR, 1.3), (CORNER, (lead - round(1.3 * FPS)) / FPS), (BLIND, 1 / FPS)]
+    sup = supervisor(blind={"action": "recover"})
+    frames = drive(sup, [*script, (CORNER, 1.0)], Body(0.0))
+    t, d, _ = frames[lead]
+    assert d.command.phase == "sense" and abs(t - lead / FPS) < 1e-9
+    assert all(x.command.law == "corner" for _, x, _ in frames[lead - 8 : lead])
+    assert d.command.law == "blind" and d.command.v == 0.0 and d.command.u > 0.0
+    assert frames[lead + 1][1].command.u > 0.0  # the turn goes on, in place

@@ -262,6 +262,33 @@ def test_blind_is_immediate_despite_dwell_and_recovers_immediately() -> None:
     assert sup.step(0.10, CORRIDOR).command.law == "balance"
 
 
+def test_blind_frame_the_sense_window_discards_keeps_driving() -> None:
+    """A frame in a sense window's discarded lead (the body still turning from the act
+    phase drops every feature's tau) is not blindness while a law is in force; the
+    same frame later in the window is. At 15 Hz: cycles of 0.65 s, the lead 0.1 s."""
+    cfg = {"enabled": True, "sense_s": 0.4, "act_s": 0.25, "discard": 0.25}
+
+    def run(blind_at: float) -> list[tuple[float, Command]]:
+        sup, out = supervisor(sense_act=cfg), []
+        for k in range(30):
+            t = k / 15.0
+            readings = BLIND if abs(t - blind_at) < 1e-6 else CORRIDOR
+            out.append((t, sup.step(t, readings).command))
+        return out
+
+    lead = 11 / 15.0  # the second frame of the window begun at 0.65 s (frac 0.17)
+    cmds = dict(run(lead))
+    assert cmds[lead].phase == "sense" and cmds[lead].law == "balance"
+    assert cmds[lead].v > 0.0 and cmds[lead].u == 0.0
+    assert all(c.law != "blind" for t, c in cmds.items() if t > 0.0)
+    settled = 13 / 15.0  # frac 0.33: past the lead, blind at once
+    later = dict(run(settled))
+    assert later[settled].phase == "sense" and later[settled].law == "blind"
+    # and with nothing in force yet (the first frame), blind is blind wherever it falls
+    first = supervisor(sense_act=cfg).step(0.0, BLIND).command
+    assert first.law == "blind" and first.v == 0.0
+
+
 def test_blind_slow_fallback_and_blind_rule() -> None:
     sup = supervisor(blind={"action": "slow", "speed": 0.15})
     cmd = sup.step(0.0, BLIND).command
