@@ -7,7 +7,12 @@ change; one that says which behaviour was in force when the robot hit the wall d
 in the order that attributes a collision to its likely cause rather than to the law
 that happened to be in force at the end:
 
-1. ``timeout``, or another non-goal outcome, as the summary says;
+1. ``timeout``, or another non-goal outcome, as the summary says; a timeout is
+   ``timeout, driven back the way it came`` when the run ended at least
+   ``BACK_M`` short of the farthest it got along the world's centre line (a blind
+   rotation that turned it round, then a law that followed a wall back), else
+   ``timeout, blind at the end`` when the blind fallback was in force for most of
+   its last ``BLIND_END_S`` (stopped, or rotating in place where no tau is measured);
 2. ``collision in the first 3 s``: the start pose (off-centre, yawed) left no room;
 3. ``collision after a turn stall``: within 5 s of a stretch where the body did not
    answer its turn command (:func:`turn_stalls`: the simulated skid-steer could glide
@@ -27,6 +32,7 @@ summary's outcome only.
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,6 +54,10 @@ STALL_MIN_RAD = 0.5
 STALL_FRACTION = 0.15
 #: a collision this soon after a turn stall ended is the stall's
 STALL_RECENT_S = 5.0
+#: a timeout this far short of the run's farthest progress went back the way it came
+BACK_M = 3.0
+#: a timeout blind for most of this many last seconds ended blind
+BLIND_END_S = 10.0
 
 
 @dataclass(frozen=True)
@@ -73,6 +83,8 @@ def attribute(run_dir: Path, summary: dict[str, Any]) -> Attribution:
     if summary.get("success", True) and summary.get("outcome") in (None, "goal"):
         return Attribution(None, turns, wrong, stalled)
     outcome = summary.get("outcome")
+    if outcome == "timeout":
+        return Attribution(timeout_kind(rows, platform or {}), turns, wrong, stalled)
     if outcome != "collision":
         return Attribution(str(outcome or "failed"), turns, wrong, stalled)
     return Attribution(collision_kind(rows, judged, stalls), turns, wrong, stalled)
@@ -101,6 +113,41 @@ def collision_kind(
         return "collision in a committed turn"
     law = acting[-1].get("law") if acting else None
     return f"collision on the {law} law" if law else "collision"
+
+
+def timeout_kind(rows: list[dict[str, str]], platform: dict[str, Any]) -> str:
+    """The kind of a timeout (see the module's docstring). Why two kinds: a timeout
+    says only that the goal was not reached in time; whether the robot turned round
+    and drove back, or stood blind, says which behaviour to look at."""
+    line = platform.get("centreline")
+    pts = [(float(p[0]), float(p[1])) for p in line] if isinstance(line, list) else []
+    progress = [
+        along(pts, x, y)
+        for x, y in ((number(r.get("x")), number(r.get("y"))) for r in rows)
+        if x is not None and y is not None
+    ]
+    if len(pts) >= 2 and progress and max(progress) - progress[-1] >= BACK_M:
+        return "timeout, driven back the way it came"
+    t_end = number(rows[-1].get("t")) if rows else None
+    if t_end is not None:
+        last = [r for r in rows if (number(r.get("t")) or 0.0) >= t_end - BLIND_END_S]
+        if 2 * sum(r.get("law") == "blind" for r in last) > len(last):
+            return "timeout, blind at the end"
+    return "timeout"
+
+
+def along(pts: list[tuple[float, float]], x: float, y: float) -> float:
+    """How far along the polyline ``pts`` the point nearest to (x, y) is, in metres."""
+    best, start, out = math.inf, 0.0, 0.0
+    for (ax, ay), (bx, by) in itertools.pairwise(pts):
+        dx, dy = bx - ax, by - ay
+        seg = math.hypot(dx, dy)
+        f = 0.0 if seg == 0.0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / seg**2))
+        d = math.hypot(ax + f * dx - x, ay + f * dy - y)
+        if d < best:
+            best, out = d, start + f * seg
+        start += seg
+    return out
 
 
 def judge_turns(rows: list[dict[str, str]], platform: dict[str, Any]) -> list[tuple[float, bool]]:

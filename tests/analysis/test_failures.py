@@ -15,6 +15,7 @@ from tauframe.analysis.failures import (
     collision_kind,
     corner_way,
     judge_turns,
+    timeout_kind,
     turn_stalls,
 )
 from tauframe.analysis.report import write_results
@@ -117,7 +118,7 @@ def test_turn_stalls_need_a_whole_window_of_asked_turn() -> None:
         (2.0, None, "balance", "collision", "collision in the first 3 s"),
         (9.0, None, "wall_left", "collision", "collision on the wall_left law"),
         (9.0, 7.0, "corner", "collision", "collision in a committed turn"),
-        (9.0, None, "balance", "timeout", "timeout"),
+        (9.0, None, "balance", "timeout", "timeout"),  # x = 8 at the end: no way back
         (9.0, 7.0, "corner", "goal", None),
     ],
 )
@@ -168,3 +169,33 @@ def test_write_results_tables_the_failures_by_world(tmp_path: Path) -> None:
     assert [r["stalled_s"] for r in rows] == [0.0, 0.0, pytest.approx(1.9, abs=0.05)]
     assert "with a turn stall (the body did not answer its turn command for 1.5 s or more):" in md
     assert "1 of 3; 1 of 1 failed (without one: 1 of 2 failed)." in md
+
+
+def test_timeout_kind_back_the_way_it_came_blind_or_plain() -> None:
+    """A single wall's line (0, 0) -> (24, 0): out to x = 18 and back to 6 is driven
+    back; standing blind for the last 10 s is blind at the end; neither: a timeout."""
+    line = {"centreline": [[-2.0, 0.0], [24.0, 0.0]]}
+
+    def rows(xs: list[float], laws: list[str]) -> list[dict[str, str]]:
+        return [
+            {"t": f"{k * 0.5:.2f}", "x": f"{x:.2f}", "y": "0.3", "law": law}
+            for k, (x, law) in enumerate(zip(xs, laws, strict=True))
+        ]
+
+    out_and_back = [min(k, 36) * 0.5 - max(k - 36, 0) * 0.5 for k in range(60)]  # 18 -> 6
+    assert timeout_kind(rows(out_and_back, ["wall_left"] * 60), line) == (
+        "timeout, driven back the way it came"
+    )
+    assert timeout_kind(rows(out_and_back[:40], ["wall_left"] * 40), line) == "timeout"  # 2 m
+    stood = [min(k, 20) * 0.5 for k in range(60)]  # 10 m, then 20 s standing
+    laws = ["wall_left"] * 35 + ["blind"] * 25  # blind for the last 12.5 s
+    assert timeout_kind(rows(stood, laws), line) == "timeout, blind at the end"
+    assert timeout_kind(rows(stood, ["wall_left"] * 50 + ["blind"] * 10), line) == "timeout"
+    assert timeout_kind(rows(out_and_back, ["blind"] * 60), {}) == "timeout, blind at the end"
+    # an L: along its second leg is progress, not a way back
+    ell = {"centreline": [[0.0, 0.0], [8.0, 0.0], [8.0, 7.0]]}
+    first = [{"t": str(k), "x": f"{k:.1f}", "y": "0.0", "law": "balance"} for k in range(8)]
+    up = [{"t": str(8 + k), "x": "8.0", "y": f"{k * 0.5:.1f}", "law": "balance"} for k in range(12)]
+    assert timeout_kind(first + up, ell) == "timeout"  # 8 m, then 5.5 m up the second leg
+    down = [{**r, "t": str(20 + k)} for k, r in enumerate(up[::-1])]  # and back down it
+    assert timeout_kind(first + up + down, ell) == "timeout, driven back the way it came"
