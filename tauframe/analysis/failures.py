@@ -121,12 +121,9 @@ def timeout_kind(rows: list[dict[str, str]], platform: dict[str, Any]) -> str:
     and drove back, or stood blind, says which behaviour to look at."""
     line = platform.get("centreline")
     pts = [(float(p[0]), float(p[1])) for p in line] if isinstance(line, list) else []
-    progress = [
-        along(pts, x, y)
-        for x, y in ((number(r.get("x")), number(r.get("y"))) for r in rows)
-        if x is not None and y is not None
-    ]
-    if len(pts) >= 2 and progress and max(progress) - progress[-1] >= BACK_M:
+    xy = ((number(r.get("x")), number(r.get("y"))) for r in rows) if len(pts) >= 2 else ()
+    progress = [along(pts, x, y) for x, y in xy if x is not None and y is not None]
+    if progress and max(progress) - progress[-1] >= BACK_M:
         return "timeout, driven back the way it came"
     t_end = number(rows[-1].get("t")) if rows else None
     if t_end is not None:
