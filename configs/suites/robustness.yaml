@@ -1,6 +1,8 @@
 # The robustness suite of issue 12: configs/navigate.yaml, unedited, over every world
 # kind x robot body x wall texture x camera rate x corridor width x start pose,
-# 20 seeds per cell (13 worlds x 48 cells x 20 seeds = 12480 runs). A sweep file.
+# 20 seeds per cell. A sweep file. The single walls and the open box have no width
+# (their worlds ignore width_m), so they run at one (exclude:): 10 worlds x 48 cells
+# + 3 worlds x 24 cells = 552 runs per seed, 11040 for 20 seeds.
 #
 #   tauframe sweep configs/suites/robustness.yaml --workers 16     # -> runs/sweeps/robustness/
 #   tauframe sweep configs/suites/robustness.yaml --dry-run        # list the runs
@@ -11,7 +13,7 @@
 # the goal's branch by platform.world.turn; both are set together per world below.
 description: "Issue 12 robustness: navigate.yaml over worlds x robot x texture x fps x width x start pose, 20 seeds"
 base: ../navigate.yaml
-max_runs: 12480   # the whole suite: more than the default 10000
+max_runs: 11040   # the whole suite: more than the default 10000
 set:
   platform.max_time_s: 90
 worlds:
@@ -36,6 +38,8 @@ grid:
 zip:
   platform.robot.start_offset_m: [0.0, 0.9]
   platform.robot.start_yaw_rad: [0.0, 0.3]
+exclude:   # worlds without a width: the 3.0 m runs would repeat the 3.85 m ones exactly
+  - {world: [single_wall_left, single_wall_right, open_box], platform.world.width_m: 3.0}
 seeds: [2000, 2001, 2002, 2003, 2004, 2005, 2006, 2007, 2008, 2009,
         2010, 2011, 2012, 2013, 2014, 2015, 2016, 2017, 2018, 2019]
 metrics: [success, collided, outcome, time_to_goal_s, centering_rms_m, min_wall_distance_m]

@@ -23,6 +23,7 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    ValidationInfo,
     field_validator,
     model_validator,
 )
@@ -59,6 +60,10 @@ class SweepFile(BaseModel):
         None, description="keys set to the seed; default seed (and platform.seed if it exists)"
     )
     worlds: dict[Name, Overrides] | None = Field(None, min_length=1)
+    exclude: list[Annotated[dict[str, Any], Field(min_length=1)]] = Field(
+        default_factory=list,
+        description="combinations not run: world, variant or grid/zip keys -> a value or a list",
+    )
     metrics: list[str] | None = Field(None, description="results.md columns; default: main ones")
     max_runs: int = Field(
         MAX_RUNS, ge=1, description="refuse a sweep of more runs (a typo in seeds: or grid:)"
@@ -70,6 +75,36 @@ class SweepFile(BaseModel):
         if len({len(v) for v in value.values()}) > 1:
             sizes = ", ".join(f"{k}: {len(v)}" for k, v in value.items())
             raise ValueError(f"lists must have equal lengths (got {sizes})")
+        return value
+
+    @field_validator("exclude")
+    @classmethod
+    def _exclude_matches(cls, value: list[dict[str, Any]], info: ValidationInfo) -> Any:
+        """Every ``exclude`` key names an axis of this sweep and every value one of its
+        values: an exclusion that cannot match is a typo that would run what was meant
+        to be left out."""
+        import difflib
+
+        d = info.data
+        axes: dict[str, list[Any]] = {**d.get("grid", {}), **d.get("zip", {})}
+        if d.get("worlds"):
+            axes["world"] = list(d["worlds"])
+        if d.get("variants"):
+            axes["variant"] = list(d["variants"])
+        for i, entry in enumerate(value):
+            for key, wanted in entry.items():
+                if key not in axes:
+                    near = difflib.get_close_matches(key, list(axes), n=1)
+                    hint = f"; did you mean {near[0]!r}?" if near else ""
+                    raise ValueError(
+                        f"[{i}]: {key!r} is not swept{hint}"
+                        f" (axes: {', '.join(sorted(axes)) or 'none'})"
+                    )
+                for v in wanted if isinstance(wanted, list) else [wanted]:
+                    if v not in axes[key]:
+                        raise ValueError(
+                            f"[{i}]: {key}: {v!r} is not one of its values {axes[key]}"
+                        )
         return value
 
     @field_validator("seeds")
@@ -152,8 +187,9 @@ def slug(text: str) -> str:
     return s
 
 
-def variants(spec: SweepFile) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
-    """(label, overrides, swept params) of every variant, in file order."""
+def variants(spec: SweepFile) -> list[tuple[str, str, dict[str, Any], dict[str, Any]]]:
+    """(label, named variant or "", overrides, swept params) of every variant, in file
+    order."""
     named = list((spec.variants or {"": {}}).items())
     grid = [
         dict(zip(spec.grid, combo, strict=True)) for combo in itertools.product(*spec.grid.values())
@@ -164,8 +200,31 @@ def variants(spec: SweepFile) -> list[tuple[str, dict[str, Any], dict[str, Any]]
     for (name, over), g, z in itertools.product(named, grid, zipped):
         swept = {**g, **z}
         label = ",".join(p for p in (name, _label(swept)) if p) or "base"
-        out.append((label, {**over, **swept}, swept))
+        out.append((label, name, {**over, **swept}, swept))
     return out
+
+
+def excluded(spec: SweepFile, world: str | None, name: str, swept: dict[str, Any]) -> bool:
+    """Whether an ``exclude`` entry matches this world and variant: every key of the
+    entry equal to (or, given a list, one of) the run's value."""
+    values = {**swept, "world": world, "variant": name}
+    for entry in spec.exclude:
+        if all(values.get(k) in (v if isinstance(v, list) else [v]) for k, v in entry.items()):
+            return True
+    return False
+
+
+def _combinations(spec: SweepFile) -> list[tuple[str | None, str, dict[str, Any]]]:
+    """(world, variant name, swept values) of every world x variant, in file order."""
+    worlds: list[str | None] = list(spec.worlds) if spec.worlds else [None]
+    return [
+        (w, name, swept) for w, (_, name, _, swept) in itertools.product(worlds, variants(spec))
+    ]
+
+
+#: above this many world x variant combinations, exclusions are not counted in advance
+#: (the count is then an upper bound)
+COUNT_EXCLUDED_UP_TO = 100_000
 
 
 def count_runs(spec: SweepFile) -> dict[str, int]:
@@ -186,10 +245,15 @@ def check_size(spec: SweepFile, path: Path, max_runs: int | None = None) -> int:
     limit = max_runs if max_runs is not None else spec.max_runs
     parts = count_runs(spec)
     total = math.prod(parts.values())
+    dropped = 0
+    if spec.exclude and total // parts["seeds"] <= COUNT_EXCLUDED_UP_TO:
+        dropped = sum(excluded(spec, *c) for c in _combinations(spec)) * parts["seeds"]
+        total -= dropped
     if total > limit:
         sizes = {k: str(n) for k, n in parts.items()}
         sizes["grid"] = "x".join(str(len(v)) for v in spec.grid.values())
         shown = " x ".join(f"{sizes[k]} {k}" for k, n in parts.items() if n > 1) or "1"
+        shown += f", less {dropped} excluded" if dropped else ""
         raise ConfigError(
             [
                 f"{path}: {total} runs ({shown}); at most {limit} (max_runs: in the sweep"
@@ -236,7 +300,9 @@ def expand(
     runs: list[RunSpec] = []
     checked: set[str] = set()
     names: set[str] = set()
-    for (world, wover), (label, over, swept) in itertools.product(worlds, variants(spec)):
+    for (world, wover), (label, name, over, swept) in itertools.product(worlds, variants(spec)):
+        if spec.exclude and excluded(spec, world, name, swept):
+            continue
         where = f"{path}: variant {label!r}" + (f", world {world!r}" if world else "")
         sets = common + [f"{k}={_yaml(v)}" for k, v in {**wover, **over}.items()]
         folder = slug(label) + (f"/{slug(world)}" if world else "")

@@ -78,6 +78,53 @@ def test_sweep_expands_variants_grid_zip_worlds_and_seeds(
     assert pairs == {(15, 2), (21, 3)}  # zipped, not a product
 
 
+def test_sweep_exclude_drops_only_the_matching_combinations(
+    tmp_path: Path, registry: Registry
+) -> None:
+    from tauframe.experiments.sweepfile import check_size
+
+    path = _sweep(
+        tmp_path,
+        grid={"detector.type": ["orb", "fast"], "flow.win_size": [15, 21]},
+        worlds={"near": {"platform.distance_m": 8.0}, "far": {"platform.distance_m": 16.0}},
+        # a world without the axis: one value of it; a list matches any of its values
+        exclude=[
+            {"world": "far", "flow.win_size": 21},
+            {"detector.type": ["fast"], "world": ["near"]},
+        ],
+        seeds=[3, 5],
+    )
+    spec = read_sweep(path)
+    runs = expand(spec, path, registry)
+    kept = {(r.world, r.params["detector.type"], r.params["flow.win_size"]) for r in runs}
+    assert kept == {
+        ("near", "orb", 15),
+        ("near", "orb", 21),
+        ("far", "orb", 15),
+        ("far", "fast", 15),
+    }
+    assert len(runs) == 4 * 2 == check_size(spec, path)  # counted without expanding
+
+
+def test_sweep_exclude_refuses_what_cannot_match(tmp_path: Path) -> None:
+    grid = {"detector.type": ["orb", "fast"]}
+    with pytest.raises(
+        ConfigError,
+        match=r"exclude: \[0\]: 'detector.typ' is not swept; did you mean 'detector.type'",
+    ):
+        read_sweep(_sweep(tmp_path, grid=grid, exclude=[{"detector.typ": "orb"}]))
+    with pytest.raises(
+        ConfigError, match=r"exclude: \[1\]: detector.type: 'orbb' is not one of its values"
+    ):
+        read_sweep(
+            _sweep(
+                tmp_path, grid=grid, exclude=[{"detector.type": "orb"}, {"detector.type": "orbb"}]
+            )
+        )
+    with pytest.raises(ConfigError, match=r"exclude: \[0\]: 'world' is not swept"):
+        read_sweep(_sweep(tmp_path, grid=grid, exclude=[{"world": "far"}]))
+
+
 def test_sweep_validates_every_variant_before_running(tmp_path: Path) -> None:
     path = _sweep(tmp_path, grid={"detector.type": ["orb", "orbb"], "flow.win_sz": [9]})
     out = tmp_path / "out"
