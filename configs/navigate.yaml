@@ -21,8 +21,9 @@
 # seen. At a T the branch is supervisor.commit.prefer (set it with platform.world.turn);
 # with none set, a tie of openings goes to the readings (open_side), not a fixed side.
 # Against the failures measured in docs/robustness.md: a rise while the measured heading
-# changes is not an opening (commit.rise_max_turn_rad), a completed turn is not carried
-# into the next corner (commit.continue_max_rad), a T read by the memory gives way to
+# changes is not an opening (commit.rise_max_turn_rad) unless, within 2 s, only the
+# other side's outer ROI is seen along a wall (commit.confirm_rise_s), a completed
+# turn is not carried into the next corner (commit.continue_max_rad), a T read by the memory gives way to
 # clearly more room on one side (commit.free_margin), a manoeuvre ends only after two
 # "corridor again" windows (commit.exit_windows) and turns at no more than 0.3 m/s
 # (commit.speed: the skid-steer body barely turns at 1 m/s), a one-sided class needs
@@ -109,7 +110,7 @@ supervisor:
               statistic: median, min_fraction: 0.5}
   classify: {turn_tau_s: 4.0, flat: 1.35, wall_windows: 3, fit_ahead: true}
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
-           rise_max_turn_rad: 0.1, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
+           rise_max_turn_rad: 0.1, confirm_rise_s: 2.0, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
            speed: 0.3, memory_s: 10.0, forget_open_s: 1.0, exit_on: room,
            free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5, fit_target: true,
            along_wall: true}

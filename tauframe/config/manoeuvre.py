@@ -105,6 +105,13 @@ class Commit(Strict):
         description="a rise is an opening only if the measured heading changed less than"
         " this since the last decision (else the robot's own rotation moved the view)",
     )
+    confirm_rise_s: float | None = Field(
+        None,
+        gt=0.0,
+        description="a rise not taken (the heading changing, or a flat view) is an opening"
+        " if, within this, a decision finds the other side's outer ROI alone along a wall"
+        " (the along-wall cue); null: off",
+    )
     continue_max_rad: float | None = Field(
         None,
         gt=0.0,

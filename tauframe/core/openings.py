@@ -10,8 +10,8 @@ over time, with its own rules for what enters it and what leaves it.
 from __future__ import annotations
 
 from tauframe.config.settings import Classify, SupervisorConfig
-from tauframe.core.classify import History, rose, uniform
-from tauframe.core.direction import closed
+from tauframe.core.classify import History, rose, uniform, usable
+from tauframe.core.direction import along_wall, closed
 from tauframe.core.types import Readings
 
 #: a side's name as the sign the direction rules use (+1 left), and the other side
@@ -19,15 +19,24 @@ SIGN = {"left": 1.0, "right": -1.0}
 OTHER = {"left": "right", "right": "left"}
 
 
+def outer(cfg: Classify, side: str) -> str:
+    """The outermost ROI of ``side`` ("left", "right"): the one whose rise is read."""
+    names = (cfg.left if side == "left" else cfg.right) or [""]
+    return names[-1]
+
+
 class Openings:
     """``sides``: side ("left", "right") -> when its wall was last seen to end."""
 
     def __init__(self) -> None:
         self.sides: dict[str, float] = {}
+        #: rises not taken (``commit.confirm_rise_s``): side -> (when, the level that
+        #: made it a rise: ``1 + open_rise`` times the tau before it)
+        self.pending: dict[str, tuple[float, float]] = {}
 
     def clear(self) -> None:
         """At a manoeuvre's start: its evidence has been used."""
-        self.sides = {}
+        self.sides, self.pending = {}, {}
 
     def observe(
         self,
@@ -36,6 +45,7 @@ class Openings:
         hist: History | None,
         config: SupervisorConfig,
         record: bool = True,
+        turning: bool = False,
     ) -> None:
         """Forget the openings this decision contradicts (whatever ``record``), then,
         if ``record`` (the supervisor's: moving, and not turning), record its rises.
@@ -45,19 +55,59 @@ class Openings:
         wall then), or both rose in this window (a T, whichever side is looked at
         first). The forgetting comes first, so a side forgotten here is no tie for
         the other side's rise: that side's outer ROI sees its wall along the path
-        again, which a T's does not."""
+        again, which a T's does not.
+
+        ``turning`` (moving, the heading changing): a rise is not taken then, nor one
+        to a flat view, but with ``commit.confirm_rise_s`` it is kept pending, and a
+        recorded decision within that time that finds the other side alone along a
+        wall (``along_wall``), with this side's outer ROI still risen (at least
+        ``1 + open_rise`` times its tau before the rise), takes it. Why: an S's
+        middle leg is short, and its second corner's wall ended beside the outer ROI
+        while the robot still turned out of the first; at the corner both outer ROIs
+        saw the end wall and a weak rule chose the way (gaze_fresh.yaml's sense/act,
+        seed 41: the right rose at 14.7 s turning 0.24 rad, the along-wall cue said
+        right at 15.4-16.7 s, and the robot turned left at 17.3 s). The level: a
+        posters wall's outer ROI rose 1.96 -> 2.92 s turning 0.12 rad and fell back
+        to 2.18 s; taken, that noise made a T with the real opening on the left and
+        turned right (L left, skid-steer, posters, 3.0 m, seed 4000)."""
         c = config.commit
         if c.forget_open_s is not None:
             self.forget_closed(t, readings, config.classify, c.forget_open_s)
-        if c.open_rise is None or not record:
+        if c.open_rise is None or not (record or turning):
             return
-        flat_view = uniform(readings, config.classify)
-        sides = rose(readings, config.classify, hist, c.open_rise)
+        cfg = config.classify
+        sides = rose(readings, cfg, hist, c.open_rise)
+        keep = c.confirm_rise_s
+        if keep is not None:
+            self.pending = {k: p for k, p in self.pending.items() if t - p[0] <= keep + 1e-9}
+        if not record:
+            if keep is not None:
+                self.pend(t, sides, hist, cfg, c.open_rise)
+            return
+        if keep is not None and self.pending:
+            way = along_wall(readings, cfg)
+            for side, (_, level) in list(self.pending.items()):
+                now = usable(readings, outer(cfg, side))
+                if way == SIGN[side] and now is not None and now >= level:
+                    self.sides[side] = t
+                    del self.pending[side]
+        flat_view = uniform(readings, cfg)
         for side in sides:
             other = self.sides.get(OTHER[side])
             tie = len(sides) == 2 or (other is not None and t - other <= c.tie_s)
             if not flat_view or tie:
                 self.sides[side] = t
+            elif keep is not None:
+                self.pend(t, {side}, hist, cfg, c.open_rise)
+
+    def pend(
+        self, t: float, sides: set[str], hist: History | None, cfg: Classify, fraction: float
+    ) -> None:
+        """Keep these rises pending, each with the level that made it a rise."""
+        for side in sides:
+            before = None if hist is None else hist.before(outer(cfg, side))
+            if before is not None:
+                self.pending[side] = (t, (1.0 + fraction) * before)
 
     def forget_closed(self, t: float, readings: Readings, cfg: Classify, age_s: float) -> None:
         """``commit.forget_open_s``: forget an opening when, at least ``age_s`` after its

@@ -174,8 +174,10 @@ class Supervisor:
             still = c.rise_max_turn_rad is None or h is None or self._last_h is None
             if not still and abs(h - self._last_h) < c.rise_max_turn_rad:  # type: ignore[operator]
                 still = True  # a rise while the heading changed is the view moving, not a wall
-            record = not self._at_rest() and still
-            self.openings.observe(t, readings, hist, self.config, record)
+            moving = not self._at_rest()
+            self.openings.observe(
+                t, readings, hist, self.config, moving and still, turning=moving and not still
+            )
             if env == "turn" or self.approach.active:
                 if not self.approach.active:  # chosen once, when the turn is classified
                     o, e = self.openings.sides, self._ended

@@ -101,3 +101,43 @@ def test_forget_open_s_drops_a_stale_rise_before_the_direction_is_chosen() -> No
         assert sup.approach.direction == expected or (
             sup.manoeuvre is not None and sup.manoeuvre.direction == expected
         )
+
+
+def test_a_rise_while_turning_is_an_opening_once_only_the_other_side_runs_along_a_wall() -> None:
+    """``commit.confirm_rise_s``: an S's second corner's wall ends while the robot
+    still turns out of the first (gaze_fresh.yaml's sense/act, seed 41)."""
+    corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    before = float(corridor["fr"].value or 0.0)
+    # the left outer ROI along its wall; the right one through the opening
+    past = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=frontal("fr", 3.0 * before))
+    sank = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=frontal("fr", 1.3 * before))  # not risen
+    hist = History(corridor, 0.65)
+
+    def memory(confirm: float | None, then: dict[str, RoiReading], at: float) -> set[str]:
+        mem = Openings()
+        cfg = config(confirm_rise_s=confirm)
+        mem.observe(3.0, risen("right"), hist, cfg, record=False, turning=True)
+        assert mem.sides == {} and (set(mem.pending) == {"right"}) is (confirm is not None)
+        mem.observe(at, then, History(risen("right"), 0.65), cfg)
+        return set(mem.sides)
+
+    assert memory(2.0, past, 3.65) == {"right"}
+    assert memory(None, past, 3.65) == set()  # off: the rise is lost, as before
+    assert memory(2.0, corridor, 3.65) == set()  # both sides along their walls: no cue
+    assert memory(2.0, sank, 3.65) == set()  # the outer ROI fell back: noise, not an end
+    assert memory(2.0, past, 5.5) == set()  # too late: the rise has expired
+    # at rest nothing is pending: a rise while stopped is no evidence at all
+    mem = Openings()
+    mem.observe(3.0, risen("right"), hist, config(confirm_rise_s=2.0), record=False)
+    assert mem.pending == {}
+
+
+def test_the_supervisor_keeps_a_rise_pending_while_its_heading_changes() -> None:
+    corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    for turned, pending in ((0.3, {"right"}), (0.05, set())):
+        sup = supervisor(commit={"open_rise": 0.6, "rise_max_turn_rad": 0.1, "confirm_rise_s": 2.0})
+        sup._last_readings, sup._last_h, sup.heading.value = corridor, 0.0, turned
+        sup._v = 1.0
+        sup.commit(1.0, "corridor", risen("right"), History(corridor, 0.65))
+        assert set(sup.openings.pending) == pending
+        assert set(sup.openings.sides) == {"right"} - pending
