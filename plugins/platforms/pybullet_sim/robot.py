@@ -152,7 +152,13 @@ class SkidSteer:
             else -1
         )
         hx, hy = cfg.wheelbase_m / 2, cfg.track_m / 2
-        self._wheels = [(hx, hy), (-hx, hy), (hx, -hy), (-hx, -hy)]  # fl, rl, fr, rr
+        # fl, fr, rl, rr: the links alternate sides. pybullet's solver takes the
+        # contacts in link order, and with both left wheels first (fl, rl, fr, rr) the
+        # body had a handedness: a right turn in place at 0.5 rad/s got 1.49 rad in
+        # 4 s and drifted 0.19 m to the left, a left one 1.97 rad and 0.03 m; on a
+        # 0.5 m/s arc, 0.23 against 0.62 rad/s. Alternating, both ways get 2.27 rad
+        # and drift under 0.03 m (tests/plugins/platforms/test_sim_robot.py)
+        self._wheels = [(hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy)]
         self.z0 = r + 0.005
         roll = p.getQuaternionFromEuler([math.pi / 2, 0, 0])  # cylinder axis along y
         n = len(self._wheels)
@@ -192,7 +198,7 @@ class SkidSteer:
         # roll, so a positive joint speed rolls the wheel backwards: negate
         left = -(v - u * half) / r
         right = -(v + u * half) / r
-        targets = [left, left, right, right]
+        targets = [left, right, left, right]  # fl, fr, rl, rr
         p.setJointMotorControlArray(
             self.body,
             list(range(4)),

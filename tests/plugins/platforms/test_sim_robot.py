@@ -109,12 +109,14 @@ def test_skid_steer_drives_and_turns_with_the_commanded_sign(
             rates.append((robot.state().yaw - before) * 30)
         assert 0.0 < rates[0] < 0.25, rates  # skid-to-turn: the body first sticks
         if friction == "pyramid":
-            # measured: 0.10 rad/s in the first frame, 0.64 by the sixth, then
-            # oscillating about the commanded rate (0.32-0.69; mean 0.48 over the 3 s)
+            # measured: 0.10 rad/s in the first frame, 0.71 by the sixth, then
+            # oscillating about the commanded rate (0.44-0.75; mean 0.57 over the 3 s;
+            # with the wheel links' old order, fl rl fr rr: 0.64, 0.32-0.69, 0.48)
             assert rates[5] > 0.4, rates
             assert 0.4 < float(np.mean(rates)) < 0.6, rates
         else:
             # the cone (pybullet's default) creeps: 0.07 rad/s to 0.7 over the 3 s
+            # (mean 0.34; the same both ways)
             assert rates[5] < 0.25, rates
             assert 0.35 < float(np.mean(rates[-10:])) < 0.8, rates
             assert float(np.mean(rates)) < 0.45, rates
@@ -123,3 +125,41 @@ def test_skid_steer_drives_and_turns_with_the_commanded_sign(
         assert robot.state().omega[2] < 0.2  # reversing the command reverses the turn
     finally:
         conn.close()
+
+
+@pytest.mark.sim
+def test_skid_steer_turns_the_same_both_ways() -> None:
+    """A mirrored command gives a mirrored motion: the body has no handedness. With
+    its wheel links in the order fl, rl, fr, rr it had one (pybullet solves contacts
+    in link order): a right turn in place at 0.5 rad/s got 1.49 rad in 4 s against
+    the left's 1.97, and drifted 0.19 m sideways."""
+    from tauframe.plugins.platforms.pybullet_sim.renderer import connect
+    from tauframe.plugins.platforms.pybullet_sim.robot import SkidSteer
+
+    def drive(v: float, u: float) -> tuple[float, float, float]:
+        conn = connect("tiny", False)
+        try:
+            p = conn.client
+            p.setGravity(0, 0, -9.81)
+            p.createMultiBody(0, p.createCollisionShape(p.GEOM_PLANE), -1, [0, 0, 0])
+            robot = SkidSteer(p, SkidSteerConfig(), 0.0, 0.0, 0.0, visible=False)
+            for _ in range(15):
+                robot.step(v, 0.0, 1 / 15)
+            s0, turned = robot.state(), 0.0
+            for _ in range(60):  # 4 s
+                before = robot.state().yaw
+                robot.step(v, u, 1 / 15)
+                turned += (robot.state().yaw - before + math.pi) % (2 * math.pi) - math.pi
+            st = robot.state()
+            return turned, st.x - s0.x, st.y - s0.y
+        finally:
+            conn.close()
+
+    for v, u in ((0.0, 0.5), (0.5, 0.5), (1.0, 0.3)):
+        (left, lx, ly), (right, rx, ry) = drive(v, u), drive(v, -u)
+        assert left > 0.5 * u * 4.0 and right < -0.5 * u * 4.0, (v, u, left, right)
+        assert abs(left + right) < 0.05 * abs(left), (v, u, left, right)  # the same amount
+        assert abs(lx - rx) < 0.05 and abs(ly + ry) < 0.05, (v, u, lx, ly, rx, ry)  # mirrored
+    # in place, the body stays where it was
+    _, dx, dy = drive(0.0, -0.5)
+    assert math.hypot(dx, dy) < 0.06, (dx, dy)
