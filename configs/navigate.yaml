@@ -23,12 +23,12 @@
 # Against the failures measured in docs/robustness.md: a rise while the measured heading
 # changes is not an opening (commit.rise_max_turn_rad) unless, within 2 s, only the
 # other side's outer ROI is seen along a wall (commit.confirm_rise_s), a completed
-# turn is not carried into the next corner (commit.continue_max_rad), a T read by the memory gives way to
-# clearly more room on one side (commit.free_margin), a manoeuvre ends only after two
-# "corridor again" windows (commit.exit_windows) and turns at no more than 0.3 m/s
-# (commit.speed: the skid-steer body barely turns at 1 m/s), a one-sided class needs
-# three windows in a row (classify.wall_windows) and the single-wall set point is
-# bounded to 1-4 s (c_min, c_max). On sparse walls (issue 12's suite: posters, realistic):
+# turn is not carried into the next corner (commit.continue_max_rad), a T read by the
+# memory gives way to clearly more room on one side (commit.free_margin), a manoeuvre
+# ends only after two "corridor again" windows (commit.exit_windows) and turns at no
+# more than 0.3 m/s (commit.speed: the skid-steer body barely turns at 1 m/s), a
+# one-sided class needs three windows in a row (classify.wall_windows) and the
+# single-wall set point is bounded to 1-4 s (c_min, c_max). On sparse walls (issue 12's suite: posters, realistic):
 # a ROI's window value is the median of at least half the window's frames
 # (sense_act.statistic, min_fraction), no faster than 0.5 m/s while a side has no reading
 # or before the first decision (unseen_speed). Sharp corners: a manoeuvre starts when

@@ -129,6 +129,13 @@ def emptied(readings: Readings, cfg: Classify, history: History | None) -> set[s
     return out
 
 
+def outer_roi(cfg: Classify, side: str) -> str | None:
+    """The outermost ROI of ``side`` ("left" or "right"), None without one: the widest
+    angle passes a wall's end first, and cleanly."""
+    names = (cfg.left if side == "left" else cfg.right) or []
+    return names[-1] if names else None
+
+
 def rose(readings: Readings, cfg: Classify, history: History | None, fraction: float) -> set[str]:
     """Sides ("left", "right") whose outer ROI's tau rose by at least ``fraction`` since
     the last decision: its wall ended and the ROI now looks through the opening at
@@ -138,10 +145,10 @@ def rose(readings: Readings, cfg: Classify, history: History | None, fraction: f
     if history is None:
         return set()
     out: set[str] = set()
-    for side, names in (("left", cfg.left or []), ("right", cfg.right or [])):
-        if not names:
+    for side in ("left", "right"):
+        outer = outer_roi(cfg, side)
+        if outer is None:
             continue
-        outer = names[-1]  # the widest angle passes a wall's end first, and cleanly
         now, before = usable(readings, outer), history.before(outer)
         if now is not None and before is not None and now >= (1.0 + fraction) * before:
             out.add(side)

@@ -10,7 +10,7 @@ the direction").
 from __future__ import annotations
 
 from tauframe.config.settings import Classify
-from tauframe.core.classify import History, emptied, seen, usable
+from tauframe.core.classify import History, emptied, outer_roi, seen, usable
 from tauframe.core.types import Readings
 from tauframe.core.wallfit import fitted_side
 
@@ -37,8 +37,8 @@ def along_wall(readings: Readings, cfg: Classify) -> float | None:
 def closed(readings: Readings, cfg: Classify, side: float) -> bool:
     """Whether ``side``'s (+1 left, -1 right) outermost ROI has a reading whose plane
     fit puts a wall on that side within ``ALONG_RAD`` of the heading."""
-    names = (cfg.left if side > 0 else cfg.right) or []
-    r = readings.get(names[-1]) if names else None
+    name = outer_roi(cfg, "left" if side > 0 else "right")
+    r = readings.get(name) if name is not None else None
     if r is None or r.wall is None or usable(readings, r.name) is None:
         return False
     return r.wall.side == side and abs(r.wall.bearing) < ALONG_RAD

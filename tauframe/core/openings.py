@@ -10,19 +10,13 @@ over time, with its own rules for what enters it and what leaves it.
 from __future__ import annotations
 
 from tauframe.config.settings import Classify, SupervisorConfig
-from tauframe.core.classify import History, rose, uniform, usable
+from tauframe.core.classify import History, outer_roi, rose, uniform, usable
 from tauframe.core.direction import along_wall, closed
 from tauframe.core.types import Readings
 
 #: a side's name as the sign the direction rules use (+1 left), and the other side
 SIGN = {"left": 1.0, "right": -1.0}
 OTHER = {"left": "right", "right": "left"}
-
-
-def outer(cfg: Classify, side: str) -> str:
-    """The outermost ROI of ``side`` ("left", "right"): the one whose rise is read."""
-    names = (cfg.left if side == "left" else cfg.right) or [""]
-    return names[-1]
 
 
 class Openings:
@@ -87,7 +81,8 @@ class Openings:
         if keep is not None and self.pending:
             way = along_wall(readings, cfg)
             for side, (_, level) in list(self.pending.items()):
-                now = usable(readings, outer(cfg, side))
+                name = outer_roi(cfg, side)
+                now = None if name is None else usable(readings, name)
                 if way == SIGN[side] and now is not None and now >= level:
                     self.sides[side] = t
                     del self.pending[side]
@@ -105,7 +100,8 @@ class Openings:
     ) -> None:
         """Keep these rises pending, each with the level that made it a rise."""
         for side in sides:
-            before = None if hist is None else hist.before(outer(cfg, side))
+            name = outer_roi(cfg, side)
+            before = None if hist is None or name is None else hist.before(name)
             if before is not None:
                 self.pending[side] = (t, (1.0 + fraction) * before)
 

@@ -301,7 +301,7 @@ def expand(
     checked: set[str] = set()
     names: set[str] = set()
     for (world, wover), (label, name, over, swept) in itertools.product(worlds, variants(spec)):
-        if spec.exclude and excluded(spec, world, name, swept):
+        if excluded(spec, world, name, swept):
             continue
         where = f"{path}: variant {label!r}" + (f", world {world!r}" if world else "")
         sets = common + [f"{k}={_yaml(v)}" for k, v in {**wover, **over}.items()]
