@@ -70,6 +70,9 @@ class WorldConfig(BaseModel):
     wall_distance_m: float = Field(1.5, gt=0.0, description="single wall: start distance")
     box_m: tuple[float, float] = Field((1.0, 1.0), description="open_box: box size x, y")
     box_at: tuple[float, float] = Field((6.0, 0.5), description="open_box: box centre x, y")
+    hall_m: float | None = Field(
+        8.0, gt=1.0, description="open_box: width of the hall around the box; null: a bare floor"
+    )
     clutter: ClutterConfig = Field(default_factory=ClutterConfig)
 
 
@@ -364,6 +367,11 @@ def _single_wall(cfg: WorldConfig) -> World:
 
 
 def _open_box(cfg: WorldConfig) -> World:
+    """A box in the way, in a hall ``hall_m`` wide (behind_start_m behind the start to
+    beyond_goal_m past the goal line). The hall is there because a vision-only robot
+    needs something to see: on a bare floor (``hall_m: null``) nothing past the box has
+    features, and a navigator that never drives into what it has not seen stops there,
+    so that world measures the blind fallback's refusal, not obstacle avoidance."""
     (sx, sy), (cx, cy) = cfg.box_m, cfg.box_at
     t = cfg.wall_thickness_m
     hx, hy = (sx - t) / 2, (sy - t) / 2
@@ -374,7 +382,30 @@ def _open_box(cfg: WorldConfig) -> World:
         d = _unit(b - a)
         # counter-clockwise around the box: the outside is on the right
         walls.append(Wall(_pt(a - d * t / 2), _pt(b + d * t / 2), t, cfg.wall_height_m, -1))
-    goal = ((cfg.length_m, -30.0), (cfg.length_m, 30.0))
+    if cfg.hall_m is None:
+        goal = ((cfg.length_m, -30.0), (cfg.length_m, 30.0))
+        return World("open_box", tuple(walls), (0.0, 0.0, 0.0), goal, None, None)
+    half = cfg.hall_m / 2
+    x0, x1, y = -cfg.behind_start_m, cfg.length_m + cfg.beyond_goal_m, half + t / 2
+    if abs(cy) + sy / 2 >= half or cx - sx / 2 <= x0 or cx + sx / 2 >= x1:
+        from tauframe.errors import ConfigError
+
+        raise ConfigError(
+            [
+                f"platform.world.box_at: the box ({sx:g} x {sy:g} m at {cx:g}, {cy:g}) must lie"
+                f" inside the hall: |y| < {half:g} m (hall_m / 2), {x0:g} < x < {x1:g} m"
+            ]
+        )
+    # counter-clockwise around the hall (the inside on the left); the long walls span
+    # the corners, the end walls fit between their faces, so no two slabs overlap
+    for p, q in (
+        ((x0 - t, -y), (x1 + t, -y)),
+        ((x1 + t / 2, -half), (x1 + t / 2, half)),
+        ((x1 + t, y), (x0 - t, y)),
+        ((x0 - t / 2, half), (x0 - t / 2, -half)),
+    ):
+        walls.append(Wall(p, q, t, cfg.wall_height_m, 1))
+    goal = ((cfg.length_m, -half), (cfg.length_m, half))
     return World("open_box", tuple(walls), (0.0, 0.0, 0.0), goal, None, None)
 
 

@@ -26,7 +26,13 @@ ROOT = Path(__file__).resolve().parents[3]
 def platform(tmp_path: Path, **kw: Any) -> PybulletPlatform:
     """A small world (a box 4.5 m ahead) and no start jitter unless asked."""
     base: dict[str, Any] = {
-        "world": {"kind": "open_box", "box_m": [1.0, 4.0], "box_at": [5.0, 0.0], "length_m": 3.0},
+        "world": {
+            "kind": "open_box",
+            "box_m": [1.0, 4.0],
+            "box_at": [5.0, 0.0],
+            "length_m": 3.0,
+            "hall_m": None,
+        },
         "robot": {"jitter_offset_m": 0.0, "jitter_yaw_rad": 0.0},
         "camera": {"width": 160, "height": 120, "fps": 10},
         "renderer": "tiny",

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from tauframe.plugins.platforms.pybullet_sim.episode import Episode
 from tauframe.plugins.platforms.pybullet_sim.worlds import (
+    Wall,
     World,
     WorldConfig,
     build_world,
@@ -73,11 +74,58 @@ def test_world_single_wall_and_open_box() -> None:
     wall = build_world(WorldConfig(kind="single_wall", wall_side="right", wall_distance_m=1.2))
     assert wall.wall_distance(0.0, 0.0) == pytest.approx(1.2)
     assert wall.straight_offset(5.0, -0.3) == pytest.approx(-0.3)
-    box = build_world(WorldConfig(kind="open_box", box_m=(1.0, 2.0), box_at=(6.0, 0.0)))
+    box = build_world(
+        WorldConfig(kind="open_box", box_m=(1.0, 2.0), box_at=(6.0, 0.0), hall_m=None)
+    )
     assert len(box.walls) == 4
     assert box.wall_distance(4.0, 0.0) == pytest.approx(1.5)  # 2 m to the centre, 0.5 m half
     assert box.wall_distance(6.0, 0.0) == pytest.approx(0.4)  # a hollow box of 4 slabs
     assert box.centreline is None and box.straight_offset(1.0, 1.0) is None
+
+
+def _rect(w: Wall) -> tuple[float, float, float, float]:
+    """An axis-aligned slab's footprint: x0, x1, y0, y1."""
+    (ax, ay), (bx, by), h = w.a, w.b, w.thickness / 2
+    if ay == by:
+        return min(ax, bx), max(ax, bx), ay - h, ay + h
+    return ax - h, ax + h, min(ay, by), max(ay, by)
+
+
+def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    dx = min(a[1], b[1]) - max(a[0], b[0])
+    dy = min(a[3], b[3]) - max(a[2], b[2])
+    return max(dx, 0.0) * max(dy, 0.0)
+
+
+def test_world_open_box_stands_in_a_hall_by_default() -> None:
+    box = build_world(WorldConfig(kind="open_box"))  # 1 m box at (6, 0.5), hall 8 m wide
+    boxes, hall = box.walls[:4], box.walls[4:]
+    assert len(hall) == 4 and all(w.face == 1 for w in hall) and all(w.face == -1 for w in boxes)
+    assert box.wall_distance(0.0, 3.5) == pytest.approx(0.5)  # the hall's left wall face
+    assert box.wall_distance(0.0, -3.0) == pytest.approx(1.0)
+    assert box.wall_distance(23.5, 0.0) == pytest.approx(0.5)  # 4 m past the goal line
+    assert box.wall_distance(-1.5, 0.0) == pytest.approx(0.5)  # 2 m behind the start
+    assert box.wall_distance(4.0, 0.5) == pytest.approx(1.5)  # the box as before
+    assert box.goal == ((20.0, -4.0), (20.0, 4.0))
+    # the hall's slabs meet at the corners without overlapping (no z-fighting faces)
+    rects = [_rect(w) for w in hall]
+    assert all(
+        _overlap(a, b) == pytest.approx(0.0) for i, a in enumerate(rects) for b in rects[i + 1 :]
+    )
+    assert sum(_overlap(r, (23.9, 24.2, 3.9, 4.2)) for r in rects) == pytest.approx(
+        0.1 * 0.2 + 0.1 * 0.1
+    )
+    bare = build_world(WorldConfig(kind="open_box", hall_m=None))
+    assert len(bare.walls) == 4 and bare.wall_distance(0.0, 3.5) > 3.0
+
+
+def test_world_open_box_outside_its_hall_is_refused() -> None:
+    with pytest.raises(
+        ConfigError, match=r"box_at: the box .* must lie inside the hall: \|y\| < 2 m"
+    ):
+        build_world(WorldConfig(kind="open_box", hall_m=4.0, box_at=(6.0, 1.8)))
+    with pytest.raises(ConfigError, match=r"box_at: .* -2 < x < 24 m"):
+        build_world(WorldConfig(kind="open_box", box_at=(24.0, 0.0)))
 
 
 def test_world_polyline_turns_by_the_given_angles() -> None:
