@@ -1,6 +1,6 @@
 # One pipeline and supervisor for every world kind, with no edits (issue 12):
 # corridors, L turns either way, S, U, Z, a single wall on either side, an obstacle
-# in the way (open_box). Pick the world on the command line:
+# in the way (open_box: a box in an 8 m hall). Pick the world on the command line:
 #
 #   tauframe run configs/navigate.yaml                                   # straight corridor
 #   tauframe run configs/navigate.yaml --set platform.world.kind=L --set platform.world.turn=right

@@ -20,7 +20,6 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from tauframe.core.types import FloatArray
-from tauframe.errors import DataError
 
 from .swept import Slabs, Sweep, goal_crossing, slabs, sweep
 
@@ -186,12 +185,16 @@ def build_world(cfg: WorldConfig, seed: int = 0) -> World:
                     " generated worlds (add the boxes to the file's walls)"
                 ]
             )
+        from .clutter import add_clutter
+
         return add_clutter(_build(cfg), c, seed)
     return _build(cfg)
 
 
 def _build(cfg: WorldConfig) -> World:
     if cfg.file is not None:
+        from .worldfile import load_world_file
+
         return load_world_file(Path(cfg.file).expanduser(), cfg)
     if cfg.kind == "single_wall":
         return _single_wall(cfg)
@@ -217,76 +220,6 @@ def _build(cfg: WorldConfig) -> World:
     signs["Z"] = [-first, first]
     turns = [s * math.radians(cfg.turn_deg) for s in signs[cfg.kind]]
     return corridor(cfg, segments, turns)
-
-
-def add_clutter(world: World, c: ClutterConfig, seed: int, tries: int = 60) -> World:
-    """``world`` with boxes and pillars appended to its walls (``part`` says which):
-    each against a seen wall face, at least ``min_gap_m`` from every other wall and
-    item and ``clear_start_m`` from the start. An item with no such place after
-    ``tries`` draws is left out (a short or narrow world holds fewer)."""
-    rng = np.random.default_rng([seed, 31])
-    hosts = [w for w in world.walls if w.face != 0]
-    if not hosts:
-        return world
-    lengths = np.array([w.length for w in hosts])
-    walls = list(world.walls)
-    start = np.array(world.start[:2])
-    box: Literal["box", "pillar"] = "box"
-    pillar: Literal["box", "pillar"] = "pillar"
-    kinds = [box] * c.boxes + [pillar] * c.pillars
-    for part in [kinds[int(i)] for i in rng.permutation(len(kinds))]:
-        for _ in range(tries):
-            host = hosts[int(rng.choice(len(hosts), p=lengths / lengths.sum()))]
-            if part == "box":
-                size = _draw(rng, c.box_length_m)
-                depth = _draw(rng, c.box_depth_m)
-                height = min(host.height, _draw(rng, c.box_height_m))
-            else:
-                size = depth = _draw(rng, c.pillar_m)
-                height = host.height
-            if host.length < size + 0.2:
-                continue
-            s0 = float(rng.uniform(0.1, host.length - size - 0.1))
-            item = _against(host, s0, size, depth, height, part)
-            if _fits(item, host, walls, start, c):
-                walls.append(item)
-                break
-    return World(world.kind, tuple(walls), world.start, world.goal, world.centreline, world.width)
-
-
-def _draw(rng: np.random.Generator, span: tuple[float, float]) -> float:
-    lo, hi = min(span), max(span)
-    return float(rng.uniform(lo, hi))
-
-
-def _against(
-    host: Wall, s0: float, size: float, depth: float, height: float, part: Literal["box", "pillar"]
-) -> Wall:
-    """An item ``size`` long from ``s0`` along ``host``, ``depth`` deep on its seen face."""
-    a, b = np.array(host.a), np.array(host.b)
-    d = _unit(b - a)
-    n = np.array([-d[1], d[0]]) * host.face
-    off = n * (host.thickness / 2 + depth / 2)
-    p0, p1 = a + d * s0 + off, a + d * (s0 + size) + off
-    return Wall(_pt(p0), _pt(p1), depth, height, host.face, part)
-
-
-def _fits(item: Wall, host: Wall, walls: list[Wall], start: FloatArray, c: ClutterConfig) -> bool:
-    others = [w for w in walls if w is not host]
-    sl = slabs([(item.a, item.b, item.thickness)])
-    if float(sl.point_distance(start)[0]) < c.clear_start_m:
-        return False
-    if not others:
-        return True
-    other = slabs([(w.a, w.b, w.thickness) for w in others])
-    a, b = np.array(item.a), np.array(item.b)
-    d = _unit(b - a)
-    n = np.array([-d[1], d[0]]) * item.thickness / 2
-    corners = [a + n, b + n, b - n, a - n]
-    gap = min(
-        float(other.segment_distance(corners[i], corners[(i + 1) % 4]).min()) for i in range(4)
-    )
-    return gap >= c.min_gap_m
 
 
 def centre_polyline(segments: list[float], turns: list[float]) -> list[Point]:
@@ -407,66 +340,6 @@ def _open_box(cfg: WorldConfig) -> World:
         walls.append(Wall(p, q, t, cfg.wall_height_m, 1))
     goal = ((cfg.length_m, -half), (cfg.length_m, half))
     return World("open_box", tuple(walls), (0.0, 0.0, 0.0), goal, None, None)
-
-
-def load_world_file(path: Path, cfg: WorldConfig) -> World:
-    """A YAML world: ``walls: [[x0, y0, x1, y1], ...]`` (slab centre lines),
-    ``start: [x, y, yaw]``, ``goal: [[x0, y0], [x1, y1]]``, optional
-    ``centreline: [[x, y], ...]`` and ``width_m``."""
-    from tauframe.config.loader import read_yaml
-    from tauframe.errors import ConfigError
-
-    try:
-        data = read_yaml(path)
-    except ConfigError as exc:
-        raise DataError(f"platform.world.file: {exc.problems[0]}") from None
-
-    def numbers(key: str, shape: tuple[int, ...]) -> FloatArray:
-        want = "x".join("N" if s < 0 else str(s) for s in shape) + " finite numbers"
-        want = want if shape else "one finite number"
-        try:
-            arr = np.array(data[key], dtype=float)
-        except KeyError:
-            raise DataError(f"{path}: {key}: required key is missing") from None
-        except (TypeError, ValueError):
-            raise DataError(f"{path}: {key}: expected {want} (rows of one length)") from None
-        ok = arr.ndim == len(shape) and all(
-            s < 0 or s == n for s, n in zip(shape, arr.shape, strict=True)
-        )
-        if not ok:
-            got = "x".join(str(n) for n in arr.shape) or "one number"
-            raise DataError(f"{path}: {key}: expected {want}, got {got}")
-        if not np.isfinite(arr).all():
-            at = np.argwhere(~np.isfinite(arr))[0]
-            where = ".".join(str(int(i)) for i in at)
-            bad = arr[tuple(at)]
-            raise DataError(f"{path}: {key}.{where}: must be a finite number (got {bad})")
-        return arr
-
-    keys = ("walls", "start", "goal", "centreline", "width_m")
-    extra = sorted(set(map(str, data)) - set(keys))
-    if extra:
-        raise DataError(f"{path}: unknown key {extra[0]!r} (expected {', '.join(keys)})")
-    segs = numbers("walls", (-1, 4))
-    t, h = cfg.wall_thickness_m, cfg.wall_height_m
-    walls = tuple(Wall((s[0], s[1]), (s[2], s[3]), t, h) for s in segs)
-    for i, w in enumerate(walls):
-        if w.length < 1e-6:
-            raise DataError(f"{path}: walls.{i}: wall has zero length")
-    start = numbers("start", (3,))
-    goal = numbers("goal", (2, 2))
-    centre = numbers("centreline", (-1, 2)) if "centreline" in data else None
-    width = float(numbers("width_m", ())) if "width_m" in data else None
-    if width is not None and width <= 0:
-        raise DataError(f"{path}: width_m: must be > 0 (got {width:g})")
-    return World(
-        "file",
-        walls,
-        (float(start[0]), float(start[1]), float(start[2])),
-        (_pt(goal[0]), _pt(goal[1])),
-        tuple(_pt(p) for p in centre) if centre is not None else None,
-        width,
-    )
 
 
 def _unit(v: FloatArray) -> FloatArray:
