@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from tauframe.analysis.failures import attribute, failure_table, stall_line
+from tauframe.analysis.marginals import marginal_lines
 from tauframe.errors import DataError, UserError
 from tauframe.extend.registry import suggest
 
@@ -232,6 +233,9 @@ def write_results(sweep_dir: Path) -> list[dict[str, Any]]:
         "success: runs that reached the goal (or finished, without a goal) over all runs;",
     ]
     lines += ["mean ± std over the runs that finished. One row per run: results.csv.", ""]
+    runs = manifest.get("runs", [])
+    keys = list(dict.fromkeys(k for run in runs for k in run.get("params") or {}))
+    lines += marginal_lines(rows, keys)
     lines += failure_lines(rows)
     (sweep_dir / "results.md").write_text("\n".join(lines))
     return rows

@@ -103,6 +103,7 @@ def test_report_results_one_row_per_run_and_per_variant_stats(tmp_path: Path) ->
     assert b["failed"] == 1 and b["success_rate"] == pytest.approx(1 / 3)  # failure counts
     md = (sweep / "results.md").read_text()
     assert "| a | 3 | 0 | 100 % | 12 ± 2 |" in md and "| b | 3 | 1 | 33 % | 21 ± 1.4 |" in md
+    assert "| detector.type | b | 1/3 (33.3 %) |" in md  # the failed run counts as no success
 
 
 def test_report_tau_errors_split_by_phase_and_motion(tmp_path: Path) -> None:

@@ -1,0 +1,62 @@
+"""Success rates summed over all but one dimension of a sweep: per world and per value
+of each swept key (results.md, "Success by world and by swept value").
+
+Why: a robustness sweep's per-variant table has one row per cell (552 rows for
+issue 12's suite), and the questions a user asks of it are marginal ones: which world
+fails, does the skid-steer body do worse than the unicycle, does 30 Hz help. Those
+were summed by hand from results.csv; here they come with every sweep.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def success(group: list[dict[str, Any]]) -> tuple[int, int]:
+    """(successes, runs) of a group of results rows. The denominator is every run,
+    as in the per-variant table: a run that failed or is missing counts as not a
+    success."""
+    wins = sum(r["status"] == "ok" and bool(r.get("success", True)) for r in group)
+    return wins, len(group)
+
+
+def _cell(group: list[dict[str, Any]]) -> str:
+    wins, runs = success(group)
+    return f"{wins}/{runs} ({100.0 * wins / runs:.1f} %)" if runs else "–"
+
+
+def _values(rows: list[dict[str, Any]], key: str) -> list[str]:
+    """The values ``key`` takes, in the order the sweep first ran them."""
+    return list(dict.fromkeys(str(r.get(key, "")) for r in rows))
+
+
+def _with(rows: list[dict[str, Any]], key: str, value: str) -> list[dict[str, Any]]:
+    return [r for r in rows if str(r.get(key, "")) == value]
+
+
+def marginal_lines(rows: list[dict[str, Any]], keys: list[str]) -> list[str]:
+    """results.md's section: one row per world (with a column per value of the first
+    key that has two to four values, the robot body in issue 12's suite), then one row
+    per value of each key in ``keys`` that takes more than one value. Empty when
+    there is nothing to sum over (one world and no swept key)."""
+    swept = [k for k in keys if len(_values(rows, k)) > 1]
+    worlds = list(dict.fromkeys(str(r["world"]) for r in rows if r.get("world")))
+    if not rows or (len(worlds) < 2 and not swept):
+        return []
+    lines = ["## Success by world and by swept value", ""]
+    if len(worlds) > 1:
+        split = next((k for k in swept if len(_values(rows, k)) <= 4), None)
+        values = _values(rows, split) if split else []
+        head = ["world", *(f"{split}={v}" for v in values), "all"]
+        lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for w in [*worlds, ""]:
+            group = [r for r in rows if not w or str(r["world"]) == w]
+            cells = [_cell(_with(group, split, v)) for v in values] if split else []
+            lines.append(f"| {w or '**all**'} | " + " | ".join([*cells, _cell(group)]) + " |")
+        lines.append("")
+    if swept:
+        lines += ["| key | value | success |", "|---|---|---|"]
+        for k in swept:
+            lines += [f"| {k} | {v} | {_cell(_with(rows, k, v))} |" for v in _values(rows, k)]
+        lines.append("")
+    return lines
