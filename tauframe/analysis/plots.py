@@ -249,6 +249,42 @@ def plot_sweep_metrics(aggs: list[dict[str, Any]], metrics: list[str], out: Path
     return out
 
 
+def plot_success_by_world(rows: list[dict[str, Any]], keys: list[str], out: Path) -> Path:
+    """Success per world, a bar per value of the first small swept key
+    (``marginals.split_key``): what a sweep of hundreds of cells is read for, where a
+    bar per cell would be hundreds of bars."""
+    from tauframe.analysis.marginals import having, split_key, success, values
+
+    plt = _pyplot()
+    worlds = values(rows, "world")
+    split = split_key(rows, [k for k in keys if len(values(rows, k)) > 1])
+    groups = values(rows, split) if split else [""]
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(worlds) + 2.0), 4.0))
+    step = 0.8 / len(groups)
+    try:
+        for j, g in enumerate(groups):
+            xs, ys = [], []
+            for i, w in enumerate(worlds):
+                group = having(rows, "world", w)
+                wins, n = success(having(group, split, g) if split else group)
+                if n:
+                    xs.append(i - 0.4 + step * (j + 0.5))
+                    ys.append(100.0 * wins / n)
+            ax.bar(xs, ys, width=step, label=f"{split}={g}" if split else None, alpha=0.85)
+        names = [w or "(all)" for w in worlds]
+        ax.set_xticks(range(len(worlds)), names, rotation=30, ha="right", fontsize=8)
+        ax.set_ylim(0, 105)
+        ax.set_ylabel("success (%)")
+        ax.grid(axis="y", alpha=0.3)
+        if split:
+            ax.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(groups))
+        fig.tight_layout()
+        save(fig, out)
+    finally:
+        plt.close(fig)
+    return out
+
+
 def tau_pairs(run_dir: Path, roi: str) -> dict[str, list[Any]]:
     """t, perceived tau, true tau, phase and turn rate of one ROI, frame by frame;
     ``turning`` says whether the flow into the frame came from a turn (the command

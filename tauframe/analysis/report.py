@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from tauframe.analysis.failures import attribute, failure_table, stall_line
-from tauframe.analysis.marginals import marginal_lines
+from tauframe.analysis.marginals import marginal_lines, swept_keys
 from tauframe.errors import DataError, UserError
 from tauframe.extend.registry import suggest
 
@@ -233,9 +233,7 @@ def write_results(sweep_dir: Path) -> list[dict[str, Any]]:
         "success: runs that reached the goal (or finished, without a goal) over all runs;",
     ]
     lines += ["mean ± std over the runs that finished. One row per run: results.csv.", ""]
-    runs = manifest.get("runs", [])
-    keys = list(dict.fromkeys(k for run in runs for k in run.get("params") or {}))
-    lines += marginal_lines(rows, keys)
+    lines += marginal_lines(rows, swept_keys(manifest))
     lines += failure_lines(rows)
     (sweep_dir / "results.md").write_text("\n".join(lines))
     return rows
@@ -318,10 +316,16 @@ def report_run(run_dir: Path, out: Path) -> Path:
     return out
 
 
+#: a sweep page draws a bar per cell up to this many cells, else success by world
+MAX_BARS = 40
+#: and the perceived-against-true tau figure for at most this many cells
+MAX_TAU_PANELS = 8
+
+
 def report_sweep(sweep_dir: Path, out: Path, roi: str | None = None) -> Path:
     """results.csv/md refreshed, a bar chart per metric, perceived against true tau per
     variant (its first finished run), and the HTML page of all of it."""
-    from tauframe.analysis.plots import plot_sweep_metrics, plot_tau_compare
+    from tauframe.analysis.plots import plot_success_by_world, plot_sweep_metrics, plot_tau_compare
 
     rows = write_results(sweep_dir)
     manifest = _load_json(sweep_dir / "sweep.json")
@@ -334,12 +338,24 @@ def report_sweep(sweep_dir: Path, out: Path, roi: str | None = None) -> Path:
     ]
     if failed:  # in view, not only in the folded per-run table: why they failed
         body += [f"<h2>{len(failed)} failed runs</h2>", _table(["run", "error"], failed)]
-    body.append(_img(plot_sweep_metrics(aggs, metrics, sweep_dir / "metrics.png")))
+    if len(aggs) <= MAX_BARS:
+        body.append(_img(plot_sweep_metrics(aggs, metrics, sweep_dir / "metrics.png")))
+    else:  # a bar per cell would be unreadable (the robustness suite: 552 of them)
+        png = plot_success_by_world(rows, swept_keys(manifest), sweep_dir / "success_by_world.png")
+        body += [
+            f"<p>{len(aggs)} cells: success by world instead of a bar per cell.</p>",
+            _img(png),
+        ]
     firsts: dict[str, Path] = {}
     for r in sorted(rows, key=lambda r: r["seed"]):
         label = r["variant"] + (f" @ {r['world']}" if r["world"] else "")
         if r["status"] == "ok" and label not in firsts:
             firsts[label] = sweep_dir / "runs" / r["run"]
+    if len(firsts) > MAX_TAU_PANELS:
+        body.append(
+            f"<p>Perceived against true tau: the first {MAX_TAU_PANELS} of {len(firsts)} cells.</p>"
+        )
+        firsts = dict(list(firsts.items())[:MAX_TAU_PANELS])
     if roi is not None and firsts:
         check_roi(roi, next(iter(firsts.values())))
     compared = plot_tau_compare(list(firsts.items()), roi, sweep_dir / "tau_compare.png")

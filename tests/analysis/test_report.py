@@ -143,6 +143,26 @@ def test_report_sweep_page_embeds_charts_and_tables(tmp_path: Path) -> None:
     assert "<td>a</td><td>l</td><td>20</td><td>0.0 %</td>" in page  # tau error table
 
 
+def test_report_sweep_page_of_many_cells_sums_them_by_world(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A bar per cell and a tau panel per cell are unreadable for hundreds of cells
+    (the robustness suite's 552 drew a 23910 px wide chart and a 30 MB page)."""
+    from tauframe.analysis import report
+
+    monkeypatch.setattr(report, "MAX_BARS", 1)
+    monkeypatch.setattr(report, "MAX_TAU_PANELS", 1)
+    sweep = _sweep_dir(tmp_path)
+    assert main(["report", str(sweep)]) == 0
+    page = (sweep / "report.html").read_text()
+    assert "2 cells: success by world instead of a bar per cell" in page
+    assert "the first 1 of 2 cells" in page
+    images = _images(page)
+    assert len(images) == 2 and not (sweep / "metrics.png").exists()
+    chart = cv2.imread(str(sweep / "success_by_world.png"))
+    assert chart is not None and chart.shape[1] < 2000 and chart.std() > 5
+
+
 def test_report_run_page_from_a_real_run(tmp_path: Path) -> None:
     out = tmp_path / "run"
     demo = str(ROOT / "configs" / "demo.yaml")
