@@ -20,7 +20,7 @@ def add_parser(sub: Any) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
-    from tauframe.analysis.report import report_command
+    from tauframe.analysis.pages import report_command
     from tauframe.io.writable import check_writable
 
     out = Path(args.out) if args.out else None

@@ -148,7 +148,7 @@ def test_report_sweep_page_of_many_cells_sums_them_by_world(
 ) -> None:
     """A bar per cell and a tau panel per cell are unreadable for hundreds of cells
     (the robustness suite's 552 drew a 23910 px wide chart and a 30 MB page)."""
-    from tauframe.analysis import report
+    from tauframe.analysis import pages as report
 
     monkeypatch.setattr(report, "MAX_BARS", 1)
     monkeypatch.setattr(report, "MAX_TAU_PANELS", 1)
