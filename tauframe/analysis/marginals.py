@@ -52,7 +52,7 @@ def marginal_lines(rows: list[dict[str, Any]], keys: list[str]) -> list[str]:
     per value of each key in ``keys`` that takes more than one value. Empty when
     there is nothing to sum over (one world and no swept key)."""
     swept = [k for k in keys if len(values(rows, k)) > 1]
-    worlds = list(dict.fromkeys(str(r["world"]) for r in rows if r.get("world")))
+    worlds = [w for w in values(rows, "world") if w]
     if not rows or (len(worlds) < 2 and not swept):
         return []
     lines = ["## Success by world and by swept value", ""]
@@ -62,7 +62,7 @@ def marginal_lines(rows: list[dict[str, Any]], keys: list[str]) -> list[str]:
         head = ["world", *(f"{split}={v}" for v in columns), "all"]
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for w in [*worlds, ""]:
-            group = [r for r in rows if not w or str(r["world"]) == w]
+            group = having(rows, "world", w) if w else rows
             cells = [_cell(having(group, split, v)) for v in columns] if split else []
             lines.append(f"| {w or '**all**'} | " + " | ".join([*cells, _cell(group)]) + " |")
         lines.append("")

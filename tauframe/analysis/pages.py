@@ -15,10 +15,10 @@ from typing import Any
 
 from tauframe.analysis.marginals import swept_keys
 from tauframe.analysis.report import (
-    _fmt,
-    _load_json,
     aggregate,
     flatten,
+    fmt_value,
+    load_json,
     main_metrics,
     table,
     write_results,
@@ -50,7 +50,7 @@ def report_run(run_dir: Path, out: Path) -> Path:
     from tauframe.analysis.plots import plot_run
 
     pngs = plot_run(run_dir)
-    summary = _load_json(run_dir / "summary.json") if (run_dir / "summary.json").is_file() else {}
+    summary = load_json(run_dir / "summary.json") if (run_dir / "summary.json").is_file() else {}
     facts = summary.get("platform") or {}
     keys = ("type", "world", "renderer", "size", "fps", "texture")
     head = [(k, facts[k]) for k in keys if facts.get(k) is not None]
@@ -72,7 +72,7 @@ def report_sweep(sweep_dir: Path, out: Path, roi: str | None = None) -> Path:
     from tauframe.analysis.plots import plot_success_by_world, plot_sweep_metrics, plot_tau_compare
 
     rows = write_results(sweep_dir)
-    manifest = _load_json(sweep_dir / "sweep.json")
+    manifest = load_json(sweep_dir / "sweep.json")
     metrics = main_metrics(rows, manifest.get("metrics"))
     aggs = aggregate(rows, metrics)
     head, cells = table(aggs, metrics)
@@ -153,7 +153,7 @@ def _table(head: list[str], cells: list[list[str]]) -> str:
 
 
 def _kv_table(items: list[tuple[str, Any]]) -> str:
-    return _table(["", ""], [[k, _fmt(v)] for k, v in items])
+    return _table(["", ""], [[k, fmt_value(v)] for k, v in items])
 
 
 STYLE = (

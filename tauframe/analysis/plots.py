@@ -257,7 +257,7 @@ def plot_success_by_world(rows: list[dict[str, Any]], keys: list[str], out: Path
 
     plt = _pyplot()
     worlds = values(rows, "world")
-    split = split_key(rows, [k for k in keys if len(values(rows, k)) > 1])
+    split = split_key(rows, keys)
     groups = values(rows, split) if split else [""]
     fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(worlds) + 2.0), 4.0))
     step = 0.8 / len(groups)

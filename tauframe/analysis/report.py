@@ -37,7 +37,7 @@ MAIN_METRICS = (
 NOT_METRICS = {"platform", "versions", "interrupted", "error", "error_stage", "seed", "camera"}
 
 
-def _load_json(path: Path) -> dict[str, Any]:
+def load_json(path: Path) -> dict[str, Any]:
     try:
         data = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
@@ -70,7 +70,7 @@ def collect(sweep_dir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     path = sweep_dir / "sweep.json"
     if not path.is_file():
         raise DataError(f"{sweep_dir}: no sweep.json (not a sweep directory?)")
-    manifest = _load_json(path)
+    manifest = load_json(path)
     rows = []
     for run in manifest.get("runs", []):
         folder = sweep_dir / "runs" / run["name"]
@@ -84,7 +84,7 @@ def collect(sweep_dir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
         }
         row.update({k: _text(v) for k, v in (run.get("params") or {}).items()})
         done = (folder / "summary.json").is_file()
-        summary = _load_json(folder / "summary.json") if done else {}
+        summary = load_json(folder / "summary.json") if done else {}
         if done:
             row["status"] = "ok"
             if summary.get("interrupted"):
@@ -179,7 +179,7 @@ def main_metrics(rows: list[dict[str, Any]], wanted: list[str] | None) -> list[s
     return [m for m in MAIN_METRICS if m in present]
 
 
-def _fmt(value: Any) -> str:
+def fmt_value(value: Any) -> str:
     if value is None:
         return "–"
     if isinstance(value, tuple):
@@ -205,7 +205,7 @@ def table(aggs: list[dict[str, Any]], metrics: list[str]) -> tuple[list[str], li
             str(a["failed"]),
             rate,
         ]
-        cells.append(row + [_fmt(a[m]) for m in metrics])
+        cells.append(row + [fmt_value(a[m]) for m in metrics])
     return head, cells
 
 

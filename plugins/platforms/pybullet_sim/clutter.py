@@ -14,7 +14,7 @@ import numpy as np
 from tauframe.core.types import FloatArray
 
 from .swept import slabs
-from .worlds import ClutterConfig, Wall, World, _pt, _unit
+from .worlds import ClutterConfig, Wall, World, as_point, unit
 
 
 def add_clutter(world: World, c: ClutterConfig, seed: int, tries: int = 60) -> World:
@@ -62,11 +62,11 @@ def _against(
 ) -> Wall:
     """An item ``size`` long from ``s0`` along ``host``, ``depth`` deep on its seen face."""
     a, b = np.array(host.a), np.array(host.b)
-    d = _unit(b - a)
+    d = unit(b - a)
     n = np.array([-d[1], d[0]]) * host.face
     off = n * (host.thickness / 2 + depth / 2)
     p0, p1 = a + d * s0 + off, a + d * (s0 + size) + off
-    return Wall(_pt(p0), _pt(p1), depth, height, host.face, part)
+    return Wall(as_point(p0), as_point(p1), depth, height, host.face, part)
 
 
 def _fits(item: Wall, host: Wall, walls: list[Wall], start: FloatArray, c: ClutterConfig) -> bool:
@@ -78,7 +78,7 @@ def _fits(item: Wall, host: Wall, walls: list[Wall], start: FloatArray, c: Clutt
         return True
     other = slabs([(w.a, w.b, w.thickness) for w in others])
     a, b = np.array(item.a), np.array(item.b)
-    d = _unit(b - a)
+    d = unit(b - a)
     n = np.array([-d[1], d[0]]) * item.thickness / 2
     corners = [a + n, b + n, b - n, a - n]
     gap = min(

@@ -13,7 +13,7 @@ import numpy as np
 from tauframe.core.types import FloatArray
 from tauframe.errors import DataError
 
-from .worlds import Wall, World, WorldConfig, _pt
+from .worlds import Wall, World, WorldConfig, as_point
 
 
 def load_world_file(path: Path, cfg: WorldConfig) -> World:
@@ -70,7 +70,7 @@ def load_world_file(path: Path, cfg: WorldConfig) -> World:
         "file",
         walls,
         (float(start[0]), float(start[1]), float(start[2])),
-        (_pt(goal[0]), _pt(goal[1])),
-        tuple(_pt(p) for p in centre) if centre is not None else None,
+        (as_point(goal[0]), as_point(goal[1])),
+        tuple(as_point(p) for p in centre) if centre is not None else None,
         width,
     )

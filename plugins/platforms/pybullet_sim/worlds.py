@@ -237,8 +237,8 @@ def corridor(cfg: WorldConfig, segments: list[float], turns: list[float]) -> Wor
     centre = centre_polyline(segments, turns)
     # the walls run a little behind the start and past the goal
     ext = np.array(centre, float)
-    d0 = _unit(ext[1] - ext[0])
-    dn = _unit(ext[-1] - ext[-2])
+    d0 = unit(ext[1] - ext[0])
+    dn = unit(ext[-1] - ext[-2])
     ext[0] -= cfg.behind_start_m * d0
     ext[-1] += cfg.beyond_goal_m * dn
     t = cfg.wall_thickness_m
@@ -247,17 +247,17 @@ def corridor(cfg: WorldConfig, segments: list[float], turns: list[float]) -> Wor
         line = _offset(ext, side * (cfg.width_m + t) / 2)
         for i in range(len(line) - 1):
             a, b = line[i].copy(), line[i + 1].copy()
-            d = _unit(b - a)
+            d = unit(b - a)
             if i > 0:
                 a -= d * t / 2
             if i < len(line) - 2:
                 b += d * t / 2
             # the inner face of the left wall is on the right of its direction of travel
-            walls.append(Wall(_pt(a), _pt(b), t, cfg.wall_height_m, -int(side)))
+            walls.append(Wall(as_point(a), as_point(b), t, cfg.wall_height_m, -int(side)))
     end = np.array(centre[-1])
     n = np.array([-dn[1], dn[0]])
     half = cfg.width_m / 2
-    goal = (_pt(end + n * half), _pt(end - n * half))
+    goal = (as_point(end + n * half), as_point(end - n * half))
     return World(cfg.kind, tuple(walls), (0.0, 0.0, 0.0), goal, tuple(centre), cfg.width_m)
 
 
@@ -312,9 +312,10 @@ def _open_box(cfg: WorldConfig) -> World:
     walls = []
     for i in range(4):
         a, b = np.array(corners[i]), np.array(corners[(i + 1) % 4])
-        d = _unit(b - a)
+        d = unit(b - a)
         # counter-clockwise around the box: the outside is on the right
-        walls.append(Wall(_pt(a - d * t / 2), _pt(b + d * t / 2), t, cfg.wall_height_m, -1))
+        ends = as_point(a - d * t / 2), as_point(b + d * t / 2)
+        walls.append(Wall(*ends, t, cfg.wall_height_m, -1))
     if cfg.hall_m is None:
         goal = ((cfg.length_m, -30.0), (cfg.length_m, 30.0))
         return World("open_box", tuple(walls), (0.0, 0.0, 0.0), goal, None, None)
@@ -342,18 +343,18 @@ def _open_box(cfg: WorldConfig) -> World:
     return World("open_box", tuple(walls), (0.0, 0.0, 0.0), goal, None, None)
 
 
-def _unit(v: FloatArray) -> FloatArray:
+def unit(v: FloatArray) -> FloatArray:
     out: FloatArray = v / float(np.hypot(v[0], v[1]))
     return out
 
 
-def _pt(v: FloatArray) -> Point:
+def as_point(v: FloatArray) -> Point:
     return (float(v[0]), float(v[1]))
 
 
 def _offset(line: FloatArray, s: float) -> FloatArray:
     """The polyline moved by ``s`` to its left, with mitred joints."""
-    d = np.array([_unit(line[i + 1] - line[i]) for i in range(len(line) - 1)])
+    d = np.array([unit(line[i + 1] - line[i]) for i in range(len(line) - 1)])
     n = np.stack([-d[:, 1], d[:, 0]], axis=1)
     out = np.empty_like(line)
     out[0] = line[0] + s * n[0]
