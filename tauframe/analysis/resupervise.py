@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from tauframe.analysis.failures import committed_turns, number
+from tauframe.analysis.failures import START_S, committed_turns, number
 from tauframe.errors import DataError, UserError
 
 if TYPE_CHECKING:
@@ -46,6 +46,7 @@ class Decision:
     u: float
     v: float
     phase: str = ""
+    rule: str = ""  # a manoeuvre started here: the rule that chose its direction
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,7 @@ def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> l
     names = [c[4:] for c in rows[0] if c.startswith("tau_") and not c.startswith("tau_true_")]
     out: list[Decision] = []
     prev: tuple[float, float] | None = None
+    held = None  # the manoeuvre in force after the last frame
     for row in rows:
         t = float(row["t"])
         yaw = number(row.get("yaw"))
@@ -103,7 +105,10 @@ def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> l
         readings = {n: _reading(row, n) for n in names}
         d = sup.step(t, readings, motion)
         c = d.command
-        out.append(Decision(t, c.law, d.env, c.u, c.v, c.phase))
+        m = getattr(sup, "manoeuvre", None)
+        rule = m.rule if m is not None and m is not held else ""
+        held = m
+        out.append(Decision(t, c.law, d.env, c.u, c.v, c.phase, rule))
     return out
 
 
@@ -213,6 +218,46 @@ def resupervise_command(runs: Sequence[Path], sets: Sequence[str]) -> int:
         f"{len(runs)} runs: {changed} with a changed decision; committed turns at a corner"
         f" now the corner's way {better}, now the wrong way {worse}"
     )
+    return 0
+
+
+def turn_rules(run_dir: Path) -> list[tuple[str, bool | None]]:
+    """(rule, went the corner's way or None) of each committed turn of ``run_dir``
+    after the start, up to where the unchanged replay parts from the log (exact:
+    until then the replayed supervisor is the recorded one); its rule is the one that
+    chose the direction of the manoeuvre in force when the turn began."""
+    config, rows, summary = read_run(run_dir)
+    base = replay(config, rows, str(run_dir / "config.yaml"))
+    k = first_difference(logged(rows), base)
+    end = len(base) if k is None else k
+    platform = summary.get("platform") if isinstance(summary.get("platform"), dict) else {}
+    started = [(d.t, d.rule) for d in base[:end] if d.rule]
+    out: list[tuple[str, bool | None]] = []
+    for t, _, ok in turns(base, rows, platform or {}, end):
+        if t < START_S:
+            continue
+        rules = [r for ts, r in started if ts <= t]
+        out.append((rules[-1] if rules else "(none)", ok))
+    return out
+
+
+def rules_command(runs: Sequence[Path]) -> int:
+    """Print, per direction rule, how many committed turns near a corner it chose and
+    how many of them went the corner's way, over the exact parts of ``runs``."""
+    tally: dict[str, list[int]] = {}
+    for run in runs:
+        for rule, ok in turn_rules(run):
+            row = tally.setdefault(rule, [0, 0, 0])
+            row[0 if ok else 1 if ok is False else 2] += 1
+    if not tally:
+        print(f"{len(runs)} runs: no committed turn in the exact part of any replay")
+        return 0
+    width = max(len(r) for r in tally)
+    print(f"{'rule':<{width}}  corner's way  wrong way  no corner near")
+    for rule, (right, wrong, none) in sorted(tally.items(), key=lambda kv: -sum(kv[1][:2])):
+        print(f"{rule:<{width}}  {right:>12}  {wrong:>9}  {none:>14}")
+    right, wrong = (sum(v[i] for v in tally.values()) for i in (0, 1))
+    print(f"{len(runs)} runs: {right + wrong} committed turns near a corner, {wrong} the wrong way")
     return 0
 
 

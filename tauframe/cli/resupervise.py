@@ -21,10 +21,22 @@ def add_parser(sub: Any) -> None:
     )
     sp.add_argument("runs", nargs="+", type=Path, metavar="RUN", help="run directories")
     add_set_option(sp, "supervisor.classify.turn_tau_s=3.5")
+    sp.add_argument(
+        "--rules",
+        action="store_true",
+        help="instead: tally, per direction rule, the committed turns near a corner it"
+        " chose and how many went the corner's way (the exact part of each replay)",
+    )
     sp.set_defaults(handler=handle)
 
 
 def handle(args: argparse.Namespace) -> int:
-    from tauframe.analysis.resupervise import resupervise_command
+    from tauframe.analysis.resupervise import resupervise_command, rules_command
 
+    if args.rules:
+        if args.sets:
+            from tauframe.errors import UserError
+
+            raise UserError("resupervise: --rules replays the recorded config; drop --set")
+        return rules_command(list(args.runs))
     return resupervise_command(list(args.runs), list(args.sets))

@@ -235,6 +235,15 @@ class Classify(Strict):
         description="a side whose feature count falls below this fraction of its last"
         " count (from at least 2 x min_count) has opened: turn towards it",
     )
+    sharp_partial: bool = Field(
+        False,
+        description="read a corner sharper than 90 degrees (direction.sharp_corner) also"
+        " with the centre ROI or the far side's outer ROI empty (a wall ahead or beside"
+        " whose texture shows nothing there)",
+    )
+    sharp_slope: float = Field(
+        1.3, gt=1.0, description="sharp_corner: the far inner ROI at least this x the near one"
+    )
     wall_windows: int = Field(
         1,
         ge=1,

@@ -70,7 +70,15 @@ def one_outer_empty(readings: Readings, pairs: list[tuple[str, str]]) -> float |
 def open_side(
     readings: Readings, cfg: Classify, history: History | None, prefer: str = "left"
 ) -> float:
-    """Which way to turn, +1 left or -1 right, chosen once per manoeuvre.
+    """Which way to turn, +1 left or -1 right (:func:`open_side_rule` without its rule)."""
+    return open_side_rule(readings, cfg, history, prefer)[0]
+
+
+def open_side_rule(
+    readings: Readings, cfg: Classify, history: History | None, prefer: str = "left"
+) -> tuple[float, str]:
+    """Which way to turn, +1 left or -1 right, chosen once per manoeuvre, and the name
+    of the rule that chose it (``tauframe resupervise --rules`` tallies them).
 
     In order: a sharp corner's shape (``sharp_corner``); one outer ROI empty and the
     other looking through an opening (``through_opening``); the outermost mirrored
@@ -93,28 +101,28 @@ def open_side(
     """
     sharp = sharp_corner(readings, cfg)
     if sharp is not None:
-        return sharp
+        return sharp, "sharp_corner"
     through = through_opening(readings, cfg)
     if through is not None:
-        return through
+        return through, "through_opening"
     pairs = list(zip(cfg.left or [], cfg.right or [], strict=False))
     for ln, rn in reversed(pairs):  # the outermost pair that both read
         lv, rv = usable(readings, ln), usable(readings, rn)
         if lv is not None and rv is not None:
             if abs(lv - rv) >= OUTER_MARGIN * (lv + rv):
-                return 1.0 if lv > rv else -1.0
+                return (1.0 if lv > rv else -1.0), "outer_pair"
             break
     score, total = pair_sums(readings, cfg)
     if total > 0.0 and abs(score) >= 0.02 * total:
-        return 1.0 if score > 0 else -1.0
+        return (1.0 if score > 0 else -1.0), "pair_sums"
     gone = emptied(readings, cfg, history) if cfg.empty is not None else set()
     if len(gone) == 1:
-        return 1.0 if "left" in gone else -1.0
+        return (1.0 if "left" in gone else -1.0), "emptied"
     has_left, has_right = seen(readings, cfg.left), seen(readings, cfg.right)
     if has_left != has_right:
         wall = fitted_side(readings, 1.0 if has_left else -1.0)
         if wall is not None:
-            return -wall  # away from the seen wall, on its side by its plane fit
+            return -wall, "one_side_fit"  # away from the seen wall, on its side by its plane fit
         names = (cfg.left if has_left else cfg.right) or []
         taus = [v for n in names if (v := usable(readings, n)) is not None]
         centre = usable(readings, cfg.centre)
@@ -123,19 +131,19 @@ def open_side(
             # near surface that recedes towards that side (a robot yawed at a wall whose
             # texture shows nothing); along a corridor or into an L the sides always read
             # nearer than the centre, so the empty side is the opening only then
-            return 1.0 if has_left else -1.0
-        return -1.0 if has_left else 1.0
+            return (1.0 if has_left else -1.0), "one_side_farther"
+        return (-1.0 if has_left else 1.0), "one_side_seen"
     if has_left and has_right:  # both read, but not in a mirrored pair
         near_l, near_r = nearest(readings, cfg.left), nearest(readings, cfg.right)
         assert near_l is not None and near_r is not None  # both sides read
         if max(near_l, near_r) >= NEARER * min(near_l, near_r):
-            return 1.0 if near_l > near_r else -1.0
+            return (1.0 if near_l > near_r else -1.0), "nearer_side"
         side = one_outer_empty(readings, pairs)
         if side is not None:
-            return side
+            return side, "one_outer_empty"
     if total > 0.0 and score != 0.0:
-        return 1.0 if score > 0 else -1.0
-    return 1.0 if prefer == "left" else -1.0
+        return (1.0 if score > 0 else -1.0), "pair_sums_small"
+    return (1.0 if prefer == "left" else -1.0), "prefer"
 
 
 def through_opening(readings: Readings, cfg: Classify) -> float | None:
@@ -185,17 +193,25 @@ def sharp_corner(readings: Readings, cfg: Classify) -> float | None:
     left, right = cfg.left or [], cfg.right or []
     if len(left) < 2 or len(right) < 2:
         return None  # one ROI a side: no inner/outer shape to read
-    v = [usable(readings, n) for n in (left[-1], left[0], cfg.centre, right[0], right[-1])]
-    if any(x is None for x in v):
+    left_o, left_i, c, right_i, right_o = (
+        usable(readings, n) for n in (left[-1], left[0], cfg.centre, right[0], right[-1])
+    )
+    if left_i is None or right_i is None:
         return None
-    left_o, left_i, c, right_i, right_o = (float(x) for x in v)  # type: ignore[arg-type]
     left_near = left_i < right_i
     near_far = ((left_o, left_i), (right_o, right_i))
     (no, ni), (fo, fi) = near_far if left_near else near_far[::-1]
-    shape = no < ni and fo < fi and ni < c < fi * 1.05
-    if not shape or fi < SHARP_SLOPE * ni or fo > SHARP_OUTER * no or fi > SHARP_AHEAD * c:
+    if no is None or (not cfg.sharp_partial and (c is None or fo is None)):
         return None
-    return 1.0 if left_near else -1.0
+    if not no < ni or fi < cfg.sharp_slope * ni:
+        return None
+    if fo is not None and (not fo < fi or fo > SHARP_OUTER * no):
+        return None
+    # with no centre reading (sharp_partial), the far inner ROI's slope is bounded instead
+    if c is None:
+        return (1.0 if left_near else -1.0) if fi <= SHARP_NO_CENTRE * ni else None
+    ahead = ni < c < fi * 1.05 and fi <= SHARP_AHEAD * c
+    return (1.0 if left_near else -1.0) if ahead else None
 
 
 def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
@@ -212,11 +228,13 @@ def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
 #: along_wall: an outer ROI's fitted wall within this of the heading runs along the path
 ALONG_RAD = 0.15
 #: sharp_corner: the far inner ROI at least this many times the near one (a sloping wall)
-SHARP_SLOPE = 1.3
+SHARP_SLOPE = 1.3  # Classify.sharp_slope's default
 #: sharp_corner: the far outer ROI at most this many times the near one (no opening seen)
 SHARP_OUTER = 2.0
 #: sharp_corner: the far inner ROI at most this many times the centre
 SHARP_AHEAD = 1.5
+#: sharp_corner without a centre reading: the far inner ROI at most this x the near one
+SHARP_NO_CENTRE = 1.8
 #: through_opening: the one outer ROI that reads, at least this many times the centre
 OPEN_AHEAD = 1.0
 #: through_opening: and at most this many times

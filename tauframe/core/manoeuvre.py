@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History, inner, usable
-from tauframe.core.direction import along_wall, open_side, pair_sums, sharp_corner
+from tauframe.core.direction import along_wall, open_side_rule, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
 from tauframe.core.wallfit import crossing, wall_bearing
 
@@ -96,6 +96,7 @@ class Manoeuvre:
     h0: float | None
     direction: float
     target: float | None = None
+    rule: str = ""  # what chose the direction (choose_direction_rule)
 
     def turned(self, heading: float | None) -> float | None:
         """|heading change| since the start, or None without a measured heading."""
@@ -146,6 +147,7 @@ class Approach:
     def __init__(self) -> None:
         self.since: float | None = None
         self.direction = 1.0  # the turn's, chosen when it was classified
+        self.rule = ""  # the rule that chose it
         self._room = math.inf  # metres ahead when the approach began
         self._farther = 0  # decisions in a row that saw clearly more room than that
 
@@ -198,7 +200,21 @@ def choose_direction(
     config: SupervisorConfig,
     avoid: bool = False,
 ) -> float:
-    """A new manoeuvre's direction, +1 left or -1 right, in order: with
+    """A new manoeuvre's direction (:func:`choose_direction_rule` without its rule)."""
+    return choose_direction_rule(t, opened, ended, readings, hist, config, avoid)[0]
+
+
+def choose_direction_rule(
+    t: float,
+    opened: dict[str, float],
+    ended: tuple[float, float, float | None] | None,
+    readings: Readings,
+    hist: History | None,
+    config: SupervisorConfig,
+    avoid: bool = False,
+) -> tuple[float, str]:
+    """A new manoeuvre's direction and the name of the rule that chose it (what
+    ``tauframe resupervise --rules`` tallies against the corners), in order: with
     ``commit.along_wall``, unless the manoeuvre ``avoid``s a near surface
     (``close``: away from it is ``open_side``'s), away from the one side
     whose outer ROI still sees a wall running along the path
@@ -217,34 +233,36 @@ def choose_direction(
         # the path and turned into the near one (5 of 11 first decisions)
         side = along_wall(readings, config.classify)
         if side is not None:
-            return side
+            return side, "along_wall"
     if ended is not None and t - ended[0] <= c.continue_s:
         short = c.continue_max_rad is None or ended[2] is None or ended[2] < c.continue_max_rad
         if short and converging(readings, ended[1]):
-            return -ended[1]  # carried on, it would turn into the wall ahead
+            return -ended[1], "continue_converging"  # carried on, it would turn into the wall ahead
         if short:
-            return ended[1]  # the last turn, stopped short: carry on the same way
+            return ended[1], "continue"  # the last turn, stopped short: carry on the same way
     if len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
         # both ended: a T, the setting's, unless the taus clearly show more room on
         # one side (an S's next corner, whose two rises came close together)
         score = free_score(readings, config)
         if c.free_margin is not None and abs(score) >= c.free_margin:
-            return 1.0 if score > 0 else -1.0
+            return (1.0 if score > 0 else -1.0), "tie_free_margin"
         if c.prefer is None:
             # no branch asked: two openings close together away from a T are mostly
             # one real and one a sparse wall's gap, and the readings tell them apart
             # where a fixed side cannot (12 of 12 such ties in S, U, Z and L worlds of
             # the suite's seed 4000, every world kind's seed 6108 and the gaze
             # suite's seeds 40-59; a fixed left was right in 4)
-            return open_side(readings, config.classify, hist, c.fallback_side)
-        return 1.0 if c.prefer == "left" else -1.0
+            d, rule = open_side_rule(readings, config.classify, hist, c.fallback_side)
+            return d, "tie/" + rule
+        return (1.0 if c.prefer == "left" else -1.0), "tie_prefer"
     if recent:  # one wall ended (the latest): an L's open side
         if len(recent) == 2:  # both, not together: a sharp corner's shape decides first
             sharp = sharp_corner(readings, config.classify)
             if sharp is not None:
-                return sharp
-        return 1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0
-    return open_side(readings, config.classify, hist, c.fallback_side)
+                return sharp, "opened_both/sharp_corner"
+        return (1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0), "opened"
+    d, rule = open_side_rule(readings, config.classify, hist, c.fallback_side)
+    return d, "open_side/" + rule
 
 
 #: converging: the wall's vanishing bearing at least this far to the other side, rad

@@ -42,7 +42,7 @@ from tauframe.core.manoeuvre import (
     Manoeuvre,
     YawResponse,
     bend,
-    choose_direction,
+    choose_direction_rule,
     close,
     fitted_target,
     inner_room,
@@ -182,7 +182,7 @@ class Supervisor:
                 if not self.approach.active:  # chosen once, when the turn is classified
                     o, e = self.openings.sides, self._ended
                     avoid = close(readings, self.config, self._v)  # a near surface, not a corner
-                    self.approach.direction = choose_direction(
+                    self.approach.direction, self.approach.rule = choose_direction_rule(
                         t, o, e, readings, hist, self.config, avoid=avoid
                     )
                 ended = None if self._ended is None else self._ended[0]
@@ -192,7 +192,7 @@ class Supervisor:
                 if step == "start":
                     d = self.approach.direction
                     aim = fitted_target(readings, d) if c.fit_target else None
-                    self.manoeuvre = Manoeuvre(t, h, d, aim)
+                    self.manoeuvre = Manoeuvre(t, h, d, aim, self.approach.rule)
                     self.openings.clear()
                     self.blind.came_along = (
                         self.blind.course if self.blind.course is not None else h

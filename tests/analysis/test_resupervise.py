@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from tauframe.analysis.resupervise import resupervise
+from tauframe.analysis.resupervise import resupervise, turn_rules
 from tauframe.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -83,3 +83,24 @@ def test_resupervise_command_reports_and_rejects(
     assert err.endswith("not a run directory (no config.yaml, frames.csv)") and "\n" not in err
     summary = json.loads((l_run / "summary.json").read_text())
     assert summary["platform"]["centreline"]  # what the corner judgement reads
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_resupervise_rules_tallies_each_committed_turn_by_its_rule(
+    l_run: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    found = turn_rules(l_run)
+    # the L's corner: at least one committed turn judged against it, each with the
+    # name of the rule that chose its direction, and the corner's way
+    judged = [(rule, ok) for rule, ok in found if ok is not None]
+    assert judged and all(ok for _, ok in judged)
+    assert all(rule and rule != "(none)" for rule, _ in found)
+    assert main(["resupervise", "--rules", str(l_run), str(l_run)]) == 0
+    out = capsys.readouterr().out
+    first = judged[0][0]
+    row = next(line for line in out.splitlines() if line.startswith(first + " "))
+    assert int(row.split()[1]) == 2 * sum(r == first for r, _ in judged)  # counted twice
+    assert f"2 runs: {2 * len(judged)} committed turns near a corner, 0 the wrong way" in out
+    assert main(["resupervise", "--rules", str(l_run), "--set", "seed=1"]) == 2
+    assert "--rules replays the recorded config" in capsys.readouterr().err

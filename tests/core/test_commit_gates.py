@@ -21,7 +21,7 @@ from tauframe.plugins.controllers.single_wall import SingleWall, SingleWallConfi
 
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History
-from tauframe.core.manoeuvre import choose_direction
+from tauframe.core.manoeuvre import choose_direction, choose_direction_rule
 from tauframe.core.types import ControlState
 
 
@@ -149,3 +149,22 @@ def test_a_tie_with_no_branch_asked_is_decided_by_the_readings() -> None:
         )
         assert choose_direction(5.0, opened, None, view, None, cfg) == expected
     assert SupervisorConfig.model_validate({}).commit.prefer is None
+
+
+def test_choose_direction_rule_names_the_carry_on_and_the_fresh_choice() -> None:
+    cfg = SupervisorConfig.model_validate(
+        {
+            "classify": {"left": ["l", "fl"], "right": ["r", "fr"], "centre": "c"},
+            "commit": {"continue_s": 3.0, "continue_max_rad": 1.0},
+        }
+    )
+    right_open = rd(2.8, 2.9, 2.5, 3.4, 3.3)
+    short, done = (4.0, 1.0, 0.3), (4.0, 1.0, 1.5)
+    assert choose_direction_rule(5.0, {}, short, right_open, None, cfg) == (1.0, "continue")
+    d, rule = choose_direction_rule(5.0, {}, done, right_open, None, cfg)
+    assert d == -1.0 and rule.startswith("open_side/")
+    # a wall seen to end on the left, 2 s ago, within the memory: that side
+    assert choose_direction_rule(5.0, {"left": 3.0}, None, right_open, None, cfg) == (
+        1.0,
+        "opened",
+    )

@@ -11,7 +11,7 @@ from core.test_manoeuvre import BLIND, FPS, SIDES, Body, rd, supervisor
 
 from tauframe.config.settings import Classify, SupervisorConfig
 from tauframe.core.blind import BlindFallback
-from tauframe.core.direction import open_side, pair_sums, sharp_corner
+from tauframe.core.direction import open_side, open_side_rule, pair_sums, sharp_corner
 from tauframe.core.manoeuvre import YawResponse, bend
 from tauframe.core.types import Command, Motion
 
@@ -249,3 +249,19 @@ def test_choose_direction_sharp_corner_overrides_two_openings_apart() -> None:
     assert choose_direction(9.5, opened, None, plain, None, cfg) == -1.0
     # one opening alone is not overridden: it is right at 94 % (replayed decisions)
     assert choose_direction(9.5, {"right": 6.9}, None, sharp_l, None, cfg) == -1.0
+
+
+def test_open_side_rule_names_the_rule_that_chose() -> None:
+    # the same views as above, now with the rule each answer came from
+    assert open_side_rule(rd(3.9, 3.6, 3.6, 4.1, 3.5), CFG, None) == (1.0, "outer_pair")
+    assert open_side_rule(rd(3.0, 3.5, 3.6, 4.2, 3.1), CFG, None) == (-1.0, "pair_sums")
+    assert open_side_rule(rd(None, 1.85, 3.6, None, 5.6), CFG, None) == (-1.0, "nearer_side")
+    view = rd(None, 3.0, 3.6, None, 4.0)
+    assert open_side_rule(view, CFG, None, prefer="right") == (-1.0, "prefer")
+    # the direction is open_side's, whatever the rule
+    for taus in (
+        (3.9, 3.6, 3.6, 4.1, 3.5),
+        (None, 1.85, 3.6, None, 5.6),
+        (5.6, None, 3.6, 1.85, None),
+    ):
+        assert open_side_rule(rd(*taus), CFG, None)[0] == open_side(rd(*taus), CFG, None)
