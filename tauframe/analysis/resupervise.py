@@ -9,11 +9,14 @@ is exact without rendering a frame. A sweep's runs replayed this way say at once
 many decisions a change touches and, with a world's centre line, whether a changed
 committed turn now goes the corner's way (issue 12's direction rules were chosen so).
 
-The measured motion the platform gave the supervisor is not in frames.csv; the yaw
-rate is taken from the logged heading (``yaw``) over each frame interval, which for the
-pybullet unicycle reproduces the logged decisions frame for frame (the skid-steer's
-rate varies within an interval: there the unchanged replay parts from the log earlier;
-:func:`fidelity` says where).
+The measured motion the platform gave the supervisor is in frames.csv (``yaw_rate``,
+``odom_heading``) since 2026-12-24, and ``t`` is written exactly: the replay feeds both
+back and reproduces the logged decisions frame for frame, on the skid-steer too. Logs
+from before have neither: the yaw rate is then taken from the logged heading (``yaw``)
+over each frame interval, which for the pybullet unicycle reproduces the logged
+decisions; on the skid-steer the replay parts from the log earlier, where a frame time
+rounded to 6 decimals falls on the other side of a sense/act boundary (:func:`fidelity`
+says where).
 """
 
 from __future__ import annotations
@@ -97,7 +100,10 @@ def replay(config: dict[str, Any], rows: list[dict[str, str]], source: str) -> l
         t = float(row["t"])
         yaw = number(row.get("yaw"))
         motion = None
-        if yaw is not None:
+        rate, heading = number(row.get("yaw_rate")), number(row.get("odom_heading"))
+        if rate is not None or heading is not None:  # logged as measured: exact
+            motion = Motion(yaw_rate=rate, heading=heading)
+        elif yaw is not None:
             rate = 0.0
             if prev is not None and t > prev[0]:
                 rate = math.remainder(yaw - prev[1], 2.0 * math.pi) / (t - prev[0])

@@ -162,7 +162,9 @@ class RunLog:
         cmd = r.decision.command
         row = {
             "frame": str(r.frame.index),
-            "t": f"{r.frame.t:.6f}",
+            # exact, not 6 decimals: a replay (tauframe resupervise) must see the sense/act
+            # boundaries the run saw (t = 6.9 written for 207/30 started an act phase early)
+            "t": repr(float(r.frame.t)),
             "n_tracks": str(r.n_tracks),
             "n_flow": str(len(r.flow)),
             "n_tau": str(len(r.tau)),
@@ -184,6 +186,12 @@ class RunLog:
             row[f"wall_a_{name}"] = _fmt(None if wall is None else wall.a)
             row[f"wall_b_{name}"] = _fmt(None if wall is None else wall.b)
             row[f"wall_x_{name}"] = _fmt(None if wall is None else wall.x)
+        motion = r.frame.motion
+        if motion is not None:  # what the supervisor measured: a replay feeds it back
+            if motion.yaw_rate is not None:
+                row["yaw_rate"] = _fmt(motion.yaw_rate, 12)
+            if motion.heading is not None:
+                row["odom_heading"] = _fmt(motion.heading, 12)
         truth = r.frame.truth
         if truth is not None and truth.x is not None:
             row["x"] = _fmt(truth.x, 7)

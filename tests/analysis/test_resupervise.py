@@ -104,3 +104,28 @@ def test_resupervise_rules_tallies_each_committed_turn_by_its_rule(
     assert f"2 runs: {2 * len(judged)} committed turns near a corner, 0 the wrong way" in out
     assert main(["resupervise", "--rules", str(l_run), "--set", "seed=1"]) == 2
     assert "--rules replays the recorded config" in capsys.readouterr().err
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_resupervise_replays_the_skid_steer_frame_for_frame(tmp_path: Path) -> None:
+    """The skid-steer's measured yaw rate is logged (``yaw_rate``) and its frame times
+    exactly, so its replay is exact too; without them it parts from the log."""
+    out = tmp_path / "run"
+    sets = ["platform.world.kind=L", "platform.robot.model=skid_steer", "platform.camera.fps=30"]
+    sets += ["platform.max_time_s=12", "platform.seed=1"]
+    argv = ["run", str(ROOT / "configs" / "navigate.yaml"), "--out", str(out), "--quiet"]
+    assert main(argv + [a for s in sets for a in ("--set", s)] + ["--no-plots"]) == 0
+    with (out / "frames.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert all(r["yaw_rate"] for r in rows[1:])
+    assert resupervise(out, ["supervisor.classify.turn_tau_s=4.0"]).faithful_until is None
+    # the same log as older code wrote it: no yaw_rate, times to 6 decimals
+    old = tmp_path / "old"
+    shutil.copytree(out, old)
+    keep = [c for c in rows[0] if c != "yaw_rate"]
+    with (old / "frames.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, keep, extrasaction="ignore", lineterminator="\n")
+        writer.writeheader()
+        writer.writerows({**r, "t": f"{float(r['t']):.6f}"} for r in rows)
+    assert resupervise(old, ["supervisor.classify.turn_tau_s=4.0"]).faithful_until is not None
