@@ -265,3 +265,21 @@ def test_open_side_rule_names_the_rule_that_chose() -> None:
         (5.6, None, 3.6, 1.85, None),
     ):
         assert open_side_rule(rd(*taus), CFG, None)[0] == open_side(rd(*taus), CFG, None)
+
+
+def test_sharp_corner_partial_reads_without_the_centre_or_the_far_outer() -> None:
+    partial = Classify.model_validate({**SIDES, "sharp_partial": True})
+    no_centre = rd(1.7, 2.4, None, 3.6, 1.8)  # the 135 degree view, the wall ahead bare
+    no_far_outer = rd(1.71, 2.45, 3.32, 3.59, None)
+    for view in (no_centre, no_far_outer):
+        assert sharp_corner(view, CFG) is None  # the default needs every ROI
+        assert sharp_corner(view, partial) == 1.0
+    # mirrored
+    assert sharp_corner(rd(1.8, 3.6, None, 2.4, 1.7), partial) == -1.0
+    # without the centre, a far inner ROI more than 1.8 x the near one looks down a
+    # new leg (45 degrees), not at a sloping wall: no sharp corner
+    assert sharp_corner(rd(1.7, 2.4, None, 4.5, 1.8), partial) is None
+    # a 90 degree corner's view stays silent with the setting too
+    assert sharp_corner(rd(3.83, 4.12, 3.95, 2.7, 1.62), partial) is None
+    # the near side's outer ROI is always needed
+    assert sharp_corner(rd(None, 2.4, 3.3, 3.6, 1.8), partial) is None
