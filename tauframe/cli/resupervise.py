@@ -27,6 +27,15 @@ def add_parser(sub: Any) -> None:
         help="instead: tally, per direction rule, the committed turns near a corner it"
         " chose and how many went the corner's way (the exact part of each replay)",
     )
+    sp.add_argument(
+        "--rerun",
+        type=Path,
+        metavar="OUT",
+        help="also simulate, into OUT/runs, only the runs the change can alter (a changed"
+        " decision, or an inexact replay), and report the runs gained and lost; every"
+        " other run's outcome stands as recorded",
+    )
+    sp.add_argument("--workers", type=int, default=2, help="parallel runs for --rerun (2)")
     sp.set_defaults(handler=handle)
 
 
@@ -39,4 +48,8 @@ def handle(args: argparse.Namespace) -> int:
 
             raise UserError("resupervise: --rules replays the recorded config; drop --set")
         return rules_command(list(args.runs))
+    if args.rerun is not None:
+        from tauframe.experiments.rerun import rerun_command
+
+        return rerun_command(list(args.runs), list(args.sets), args.rerun, args.workers)
     return resupervise_command(list(args.runs), list(args.sets))

@@ -10,6 +10,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
 
 from tauframe.analysis.resupervise import resupervise, turn_rules
 from tauframe.cli import main
@@ -129,3 +130,31 @@ def test_resupervise_replays_the_skid_steer_frame_for_frame(tmp_path: Path) -> N
         writer.writeheader()
         writer.writerows({**r, "t": f"{float(r['t']):.6f}"} for r in rows)
     assert resupervise(old, ["supervisor.classify.turn_tau_s=4.0"]).faithful_until is not None
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_resupervise_rerun_simulates_only_the_runs_a_change_alters(
+    l_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # navigate.yaml's own value: the replay is exact and nothing changes, so the run
+    # stands as recorded and nothing is simulated
+    same = ["resupervise", str(l_run), "--set", "supervisor.classify.turn_tau_s=4.0"]
+    assert main([*same, "--rerun", str(tmp_path / "same")]) == 0
+    out = capsys.readouterr().out
+    assert "1 runs: 1 stand as recorded" in out and "simulating 0" in out
+    assert not (tmp_path / "same" / "runs").exists()
+    # a turn classified later changes a decision: that run is simulated with the change
+    late = ["resupervise", str(l_run), "--set", "supervisor.classify.turn_tau_s=2.0"]
+    assert main([*late, "--rerun", str(tmp_path / "late"), "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "simulating 1 (1 changed, 0 inexact)" in out
+    (rerun,) = (tmp_path / "late" / "runs").iterdir()
+    assert rerun.name == "__".join(l_run.parts[-3:])
+    config = yaml.safe_load((rerun / "config.yaml").read_text())
+    assert config["supervisor"]["classify"]["turn_tau_s"] == 2.0
+    recorded = json.loads((l_run / "summary.json").read_text())["success"]
+    now = json.loads((rerun / "summary.json").read_text())["success"]
+    assert f"successes {int(recorded)} -> {int(now)} of 1" in out
+    assert main(["resupervise", str(l_run), "--rerun", str(tmp_path / "x")]) == 2
+    assert "give at least one --set" in capsys.readouterr().err
