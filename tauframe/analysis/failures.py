@@ -19,8 +19,10 @@ that happened to be in force at the end:
    straight on with its wheels turning against each other, docs/simulation.md) —
    before the turn's direction, as a body that did not turn says nothing of it;
 4. ``collision after a wrong-way turn``: the last committed turn before the
-   collision went against the world's next corner (needs the platform's centre
-   line, which the pybullet worlds record in summary.json);
+   collision went against the world's next corner — away from the leg after it,
+   judged from the heading the turn began at, so that a turn back after an
+   overshoot is not wrong (needs the platform's centre line, which the pybullet
+   worlds record in summary.json);
 5. ``collision within 3 s of the blind fallback``: features were lost just before;
 6. ``collision in a committed turn``;
 7. ``collision on the <law> law``: the law of the last act phase.
@@ -161,7 +163,10 @@ def committed_turns(
     """(time, way, went the corner's way) of each committed turn: the first act (or
     continuous) row turning (u != 0) of a run of rows classed "turn", its way the
     sign of u (+ left); None where no corner of the centre line is near, or there is
-    none."""
+    none. Where the row has the robot's heading (``yaw``), the corner's way is the
+    turn towards the leg after the nearest corner from that heading
+    (:func:`way_from`): a robot that overshot turns back, and that is right; None
+    when it already heads along that leg."""
     line = platform.get("centreline")
     pts = [(float(p[0]), float(p[1])) for p in line] if isinstance(line, list) else []
     reach = NEAR_CORNER_WIDTHS * (number(platform.get("width_m")) or DEFAULT_WIDTH_M)
@@ -179,9 +184,33 @@ def committed_turns(
         if counted or t is None or not u:
             continue  # u = 0: approaching the corner (commit.approach_m), not turning yet
         counted = True
-        way = corner_way(pts, x, y, reach) if len(pts) >= 3 and None not in (x, y) else None  # type: ignore[arg-type]
-        out.append((t, math.copysign(1.0, u), None if way is None else way * u > 0))
+        way = None
+        if len(pts) >= 3 and x is not None and y is not None:
+            way = way_from(pts, x, y, reach, number(row.get("yaw")))
+        out.append((t, math.copysign(1.0, u), None if way in (None, 0.0) else way * u > 0))
     return out
+
+
+#: a heading within this of the leg after the corner is along it: no way to judge
+ALIGNED_RAD = 0.2
+
+
+def way_from(
+    pts: list[tuple[float, float]], x: float, y: float, within: float, heading: float | None
+) -> float | None:
+    """+1 / -1: the way to turn at (x, y) for the leg after the nearest interior vertex
+    within ``within`` metres; 0.0 when ``heading`` is within ``ALIGNED_RAD`` of that
+    leg; None when no vertex is near. Without a heading, the corner's own way
+    (:func:`corner_way`). Why the heading: at an overshot corner (a 90 degree L turned
+    2.3 rad) the turn back towards the new leg is the right one, and was counted wrong
+    (seed 0 of the quick form, seven corner worlds: 40 of 79 "wrong-way" turns)."""
+    corner = corner_way(pts, x, y, within)
+    if corner is None or heading is None:
+        return corner
+    k = min(range(1, len(pts) - 1), key=lambda i: math.hypot(pts[i][0] - x, pts[i][1] - y))
+    leg = math.atan2(pts[k + 1][1] - pts[k][1], pts[k + 1][0] - pts[k][0])
+    diff = math.remainder(leg - heading, math.tau)
+    return 0.0 if abs(diff) < ALIGNED_RAD else math.copysign(1.0, diff)
 
 
 def turn_stalls(rows: list[dict[str, str]]) -> list[tuple[float, float]] | None:

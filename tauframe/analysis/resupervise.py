@@ -153,7 +153,7 @@ def turns(
     placed where the log puts the robot at each."""
     as_rows = [
         {"t": str(d.t), "phase": d.phase, "env": d.env, "u": str(d.u), "x": r.get("x", ""),
-         "y": r.get("y", "")}
+         "y": r.get("y", ""), "yaw": r.get("yaw", "")}
         for d, r in zip(decisions[:end], rows, strict=False)
     ]  # fmt: skip
     return committed_turns(as_rows, platform)

@@ -13,10 +13,12 @@ import pytest
 from tauframe.analysis.failures import (
     attribute,
     collision_kind,
+    committed_turns,
     corner_way,
     judge_turns,
     timeout_kind,
     turn_stalls,
+    way_from,
 )
 from tauframe.analysis.report import write_results
 
@@ -199,3 +201,23 @@ def test_timeout_kind_back_the_way_it_came_blind_or_plain() -> None:
     assert timeout_kind(first + up, ell) == "timeout"  # 8 m, then 5.5 m up the second leg
     down = [{**r, "t": str(20 + k)} for k, r in enumerate(up[::-1])]  # and back down it
     assert timeout_kind(first + up + down, ell) == "timeout, driven back the way it came"
+
+
+def test_a_turn_back_after_an_overshot_corner_is_the_corners_way() -> None:
+    pts = [(0.0, 0.0), (8.0, 0.0), (8.0, 7.0)]  # L_LEFT: the new leg heads +y (pi / 2)
+    assert way_from(pts, 7.0, 0.0, 4.5, 0.0) == 1.0  # coming along the first leg: left
+    assert way_from(pts, 7.0, 0.0, 4.5, None) == 1.0  # no heading: the corner's way
+    assert way_from(pts, 8.0, 1.0, 4.5, 2.3) == -1.0  # turned 2.3 rad: back to the right
+    assert way_from(pts, 8.0, 1.0, 4.5, math.pi / 2 + 0.1) == 0.0  # along the new leg
+    assert way_from(pts, 2.0, 0.0, 4.5, 0.0) is None  # no corner within reach
+
+    def turn(u: float, yaw: float) -> list[dict[str, str]]:
+        row = {"t": "5.0", "phase": "act", "env": "turn", "u": str(u), "x": "8.0", "y": "1.0"}
+        return [{**row, "yaw": str(yaw)}]
+
+    assert committed_turns(turn(-1.0, 2.3), L_LEFT) == [(5.0, -1.0, True)]
+    assert committed_turns(turn(1.0, 2.3), L_LEFT) == [(5.0, 1.0, False)]
+    assert committed_turns(turn(1.0, math.pi / 2), L_LEFT) == [(5.0, 1.0, None)]
+    no_yaw = turn(-1.0, 2.3)
+    no_yaw[0]["yaw"] = ""
+    assert committed_turns(no_yaw, L_LEFT) == [(5.0, -1.0, False)]  # the corner's way only
