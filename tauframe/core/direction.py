@@ -29,7 +29,7 @@ def along_wall(readings: Readings, cfg: Classify) -> float | None:
     kind, seed 6106: 23 of 111 directions at a corner wrong; this cue fired on 23 of
     the 111, right on all 23, 5 of them where the rules had been wrong). The caller
     does not ask it when the turn avoids a near surface: then the far side's wall
-    runs along the path too (``choose_direction``'s ``avoid``)."""
+    runs along the path too (``choose_direction_rule``'s ``avoid``)."""
     found = [side for side in (1.0, -1.0) if closed(readings, cfg, side)]
     return -found[0] if len(found) == 1 else None
 

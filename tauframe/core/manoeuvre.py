@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History, inner, usable
@@ -191,17 +192,9 @@ class Approach:
         return "approach"
 
 
-def choose_direction(
-    t: float,
-    opened: dict[str, float],
-    ended: tuple[float, float, float | None] | None,
-    readings: Readings,
-    hist: History | None,
-    config: SupervisorConfig,
-    avoid: bool = False,
-) -> float:
-    """A new manoeuvre's direction (:func:`choose_direction_rule` without its rule)."""
-    return choose_direction_rule(t, opened, ended, readings, hist, config, avoid)[0]
+def choose_direction(*args: Any, **kwargs: Any) -> float:
+    """A new manoeuvre's direction: :func:`choose_direction_rule`'s, without its rule."""
+    return choose_direction_rule(*args, **kwargs)[0]
 
 
 def choose_direction_rule(
@@ -342,7 +335,7 @@ def near(readings: Readings, config: SupervisorConfig, speed: float) -> bool:
 def close(readings: Readings, config: SupervisorConfig, speed: float) -> bool:
     """The inner ROIs see a surface nearer than ``commit.near_m`` or, with an
     approach, than ``approach_m``: a turn from here avoids it, it is not a corner
-    approached from afar, and its way is away from it (``choose_direction``'s
+    approached from afar, and its way is away from it (``choose_direction_rule``'s
     ``avoid``). An off-centre start yawed 0.3 rad at its wall saw it 0.85 m ahead
     (just past ``near_m``), classed "turn" by the centre's tau, and ``along_wall``
     turned it towards the near wall, because the far one runs along the path (S,

@@ -161,7 +161,7 @@ class Supervisor:
 
     def commit(self, t: float, env: str, readings: Readings, hist: History | None) -> str:
         """The class after the committed manoeuvre: "turn" while one is held. A new one
-        starts on "turn", with its direction chosen here, once (``choose_direction``);
+        starts on "turn", with its direction chosen here, once (``choose_direction_rule``);
         it ends when it has turned enough (measured, or ``min_dwell_s`` without a yaw
         measurement) and ``exit_windows`` decisions in a row no longer say "turn", or
         unconditionally at its maxima."""
