@@ -205,9 +205,9 @@ def way_from(
     2.3 rad) the turn back towards the new leg is the right one, and was counted wrong
     (seed 0 of the quick form, seven corner worlds: 40 of 79 "wrong-way" turns)."""
     corner = corner_way(pts, x, y, within)
-    if corner is None or heading is None:
+    k = nearest_vertex(pts, x, y, within)
+    if corner is None or heading is None or k is None:
         return corner
-    k = min(range(1, len(pts) - 1), key=lambda i: math.hypot(pts[i][0] - x, pts[i][1] - y))
     leg = math.atan2(pts[k + 1][1] - pts[k][1], pts[k + 1][0] - pts[k][0])
     diff = math.remainder(leg - heading, math.tau)
     return 0.0 if abs(diff) < ALIGNED_RAD else math.copysign(1.0, diff)
@@ -260,17 +260,23 @@ def turn_stalls(rows: list[dict[str, str]]) -> list[tuple[float, float]] | None:
     return out
 
 
-def corner_way(pts: list[tuple[float, float]], x: float, y: float, within: float) -> float | None:
-    """+1 (left) or -1 (right): the way the centre line turns at its interior vertex
-    nearest to (x, y), if that vertex is within ``within`` metres; else None."""
+def nearest_vertex(pts: list[tuple[float, float]], x: float, y: float, within: float) -> int | None:
+    """The index of the centre line's interior vertex nearest to (x, y), if it is within
+    ``within`` metres; else None."""
     best: tuple[float, int] | None = None
     for k in range(1, len(pts) - 1):
         d = math.hypot(pts[k][0] - x, pts[k][1] - y)
         if best is None or d < best[0]:
             best = (d, k)
-    if best is None or best[0] > within:
+    return None if best is None or best[0] > within else best[1]
+
+
+def corner_way(pts: list[tuple[float, float]], x: float, y: float, within: float) -> float | None:
+    """+1 (left) or -1 (right): the way the centre line turns at its interior vertex
+    nearest to (x, y), if that vertex is within ``within`` metres; else None."""
+    k = nearest_vertex(pts, x, y, within)
+    if k is None:
         return None
-    k = best[1]
     (ax, ay), (bx, by), (cx, cy) = pts[k - 1], pts[k], pts[k + 1]
     cross = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
     return None if cross == 0.0 else math.copysign(1.0, cross)

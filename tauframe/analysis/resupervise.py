@@ -161,10 +161,20 @@ def turns(
 
 def resupervise(run_dir: Path, sets: Sequence[str]) -> Replay:
     """Replay ``run_dir``'s supervisor unchanged and with ``sets`` (``--set`` overrides)."""
+    config, rows, summary = read_run(run_dir)
+    return compare(config, rows, summary, str(run_dir / "config.yaml"), sets)
+
+
+def compare(
+    config: dict[str, Any],
+    rows: list[dict[str, str]],
+    summary: dict[str, Any],
+    source: str,
+    sets: Sequence[str],
+) -> Replay:
+    """:func:`resupervise` on a run already read (:func:`read_run`)."""
     from tauframe.config.overrides import apply_overrides
 
-    config, rows, summary = read_run(run_dir)
-    source = str(run_dir / "config.yaml")
     base = replay(config, rows, source)
     changed = replay(apply_overrides(config, list(sets), "--set"), rows, source)
     faithful = fidelity(rows, base)

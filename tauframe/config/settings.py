@@ -241,9 +241,6 @@ class Classify(Strict):
         " with the centre ROI or the far side's outer ROI empty (a wall ahead or beside"
         " whose texture shows nothing there)",
     )
-    sharp_slope: float = Field(
-        1.3, gt=1.0, description="sharp_corner: the far inner ROI at least this x the near one"
-    )
     wall_windows: int = Field(
         1,
         ge=1,

@@ -203,7 +203,7 @@ def sharp_corner(readings: Readings, cfg: Classify) -> float | None:
     (no, ni), (fo, fi) = near_far if left_near else near_far[::-1]
     if no is None or (not cfg.sharp_partial and (c is None or fo is None)):
         return None
-    if not no < ni or fi < cfg.sharp_slope * ni:
+    if not no < ni or fi < SHARP_SLOPE * ni:
         return None
     if fo is not None and (not fo < fi or fo > SHARP_OUTER * no):
         return None
@@ -228,7 +228,7 @@ def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
 #: along_wall: an outer ROI's fitted wall within this of the heading runs along the path
 ALONG_RAD = 0.15
 #: sharp_corner: the far inner ROI at least this many times the near one (a sloping wall)
-SHARP_SLOPE = 1.3  # Classify.sharp_slope's default
+SHARP_SLOPE = 1.3
 #: sharp_corner: the far outer ROI at most this many times the near one (no opening seen)
 SHARP_OUTER = 2.0
 #: sharp_corner: the far inner ROI at most this many times the centre

@@ -6,22 +6,23 @@ changed replay decides nothing differently, would repeat itself frame for frame 
 the change: the robot would see what it saw and be told what it was told. Its
 outcome stands without a frame rendered. Only the runs with a changed decision, and
 the few whose unchanged replay parts from the log (so that nothing can be said of
-them), need simulating. On issue 12's 135 degree L (48 runs of one seed) a direction
-rule changed 3 runs and an approach rule 10: 3 and 10 runs simulated instead of 48,
-with the same gained and lost runs as the full sweep gave (docs/ablations.md).
+them), need simulating. On the quick form's seed 0 (552 runs) a direction rule
+(``classify.sharp_partial``) changed 5 runs and 9 replayed inexactly: 14 simulated.
+On the 30 runs of the 135 degree L that a full simulation of the same change had
+reached, both lost the same run and no other (docs/ablations.md).
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from tauframe.analysis.resupervise import read_run, resupervise
+from tauframe.analysis.resupervise import compare, read_run
 from tauframe.errors import UserError
 
 
@@ -32,18 +33,19 @@ class Planned:
     run: Path
     reason: str  # "changed", "inexact" (its replay parts from the log) or "" (stands)
     success: bool  # as recorded
+    config: dict[str, Any] = field(repr=False)  # as recorded (config.yaml)
 
 
 def plan(runs: Sequence[Path], sets: Sequence[str]) -> list[Planned]:
     """Replay each run unchanged and with ``sets``: which ones the change can alter."""
     out = []
     for run in runs:
-        r = resupervise(run, sets)
-        summary = read_run(run)[2]
+        config, rows, summary = read_run(run)
+        r = compare(config, rows, summary, str(run / "config.yaml"), sets)
         reason = "changed" if r.first_change is not None else ""
         if not reason and r.faithful_until is not None:
             reason = "inexact"
-        out.append(Planned(run, reason, bool(summary.get("success"))))
+        out.append(Planned(run, reason, bool(summary.get("success")), config))
     return out
 
 
@@ -67,7 +69,7 @@ def rerun_command(runs: Sequence[Path], sets: Sequence[str], out: Path, workers:
     for p in planned:
         if not p.reason:
             continue
-        config = apply_overrides(read_run(p.run)[0], list(sets), "--set")
+        config = apply_overrides(p.config, list(sets), "--set")
         text = yaml.safe_dump(config, sort_keys=False)
         seed = int(config.get("seed", 0) or 0)
         source = str(p.run / "config.yaml")
