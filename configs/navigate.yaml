@@ -74,6 +74,10 @@
 # overcorrected the last (u between its limits act phase after act phase), which the
 # skid-steer body, once it followed its commands, turned off its wall and went blind.
 # A blind frame in a sense window's discarded lead does not stop a law's drive.
+# A classified turn's approach also ends 5 m past where its side was first seen to
+# open (commit.approach_open_m): a 135 degree corner's wall ahead comes within 2 m
+# only 7 m past its opening, too late for a 1 m turning radius; a turn begun so
+# turns at least 1.2 rad before it may end (approach_open_rad).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -112,7 +116,7 @@ supervisor:
   commit: {min_u: 1.0, min_heading_rad: 0.5, max_heading_rad: 2.8, min_dwell_s: 2.0, open_rise: 0.4,
            rise_max_turn_rad: 0.1, confirm_rise_s: 2.0, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
            speed: 0.3, memory_s: 10.0, forget_open_s: 1.0, exit_on: room,
-           free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5, fit_target: true,
+           free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5, approach_open_m: 5.0, fit_target: true,
            along_wall: true}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.7}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s

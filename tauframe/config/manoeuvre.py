@@ -165,6 +165,21 @@ class Commit(Strict):
         " often began another at once; false: that class is judged afresh (turn_tau_s)",
     )
     approach_speed: float = Field(0.5, gt=0.0, description="speed cap while approaching, m/s")
+    approach_open_m: float | None = Field(
+        None,
+        gt=0.0,
+        description="an approach also ends once the robot has driven this far since the"
+        " turn side was first seen to open (its outer ROI looks ahead of the robot, so"
+        " the corner is then behind it): a corner sharper than 90 degrees opens long"
+        " before its wall ahead comes within approach_m; null: off",
+    )
+    approach_open_rad: float = Field(
+        1.2,
+        gt=0.0,
+        description="the least heading change before a turn begun by approach_open_m may"
+        " end (instead of min_heading_rad or its fitted target): begun early, a 135 degree"
+        " corner's turn saw room ahead after 0.4-0.5 rad, ended, and was turned back",
+    )
     approach_max_s: float = Field(8.0, gt=0.0, description="longest approach before turning")
     match_radius: float | None = Field(
         None,

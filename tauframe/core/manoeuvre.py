@@ -98,6 +98,9 @@ class Manoeuvre:
     direction: float
     target: float | None = None
     rule: str = ""  # what chose the direction (choose_direction_rule)
+    #: the least heading change before it may end, where not the default
+    #: (``commit.approach_open_rad``: a turn begun past its opening)
+    least: float | None = None
 
     def turned(self, heading: float | None) -> float | None:
         """|heading change| since the start, or None without a measured heading."""
@@ -143,7 +146,10 @@ class Approach:
     turn). Blind, or with no reading on the inner ROIs, the turn starts at once, as
     without the setting; ``exit_windows`` decisions in a row that see
     ``APPROACH_FARTHER`` times the room ahead there was when it began cancel the
-    approach (a false turn)."""
+    approach (a false turn). With ``commit.approach_open_m`` it also ends once the
+    robot has driven that far since the turn's side was first seen to open
+    (``past_open``): a 135 degree corner's wall ahead comes within ``approach_m`` only
+    7 m past its opening, too late for the turn's radius (docs/control.md)."""
 
     def __init__(self) -> None:
         self.since: float | None = None
@@ -151,6 +157,8 @@ class Approach:
         self.rule = ""  # the rule that chose it
         self._room = math.inf  # metres ahead when the approach began
         self._farther = 0  # decisions in a row that saw clearly more room than that
+        #: whether the last start was ``commit.approach_open_m``'s (the opening behind)
+        self.past_open = False
 
     @property
     def active(self) -> bool:
@@ -164,8 +172,11 @@ class Approach:
         config: SupervisorConfig,
         speed: float,
         ended: float | None = None,
+        past_open_m: float | None = None,
     ) -> str:
         """One decision: "approach" (drive on), "start" (turn now) or "cancel".
+        ``past_open_m``: metres driven since the turn's side was first seen to open
+        (``commit.approach_open_m``).
         ``env`` is the class, ``speed`` the one the readings were sensed at, ``ended``
         when the last manoeuvre ended: within ``continue_s`` of it the turn is the same
         corner's and starts at once (an approach driven straight on there, yawed
@@ -173,6 +184,7 @@ class Approach:
         in metres, not by the class: at the approach speed every tau doubles, and a
         corner classified by its flat view read "corridor" half-way there."""
         c = config.commit
+        self.past_open = False
         if c.approach_m is None or (ended is not None and t - ended <= c.continue_s):
             self.since = None
             return "start"
@@ -186,7 +198,9 @@ class Approach:
             self.since = None
             return "cancel"
         late = t - self.since >= c.approach_max_s
-        if env == "blind" or room is None or room <= c.approach_m or late:
+        limit = c.approach_open_m
+        self.past_open = limit is not None and past_open_m is not None and past_open_m >= limit
+        if env == "blind" or room is None or room <= c.approach_m or late or self.past_open:
             self.since = None
             return "start"
         return "approach"

@@ -24,13 +24,18 @@ class Openings:
 
     def __init__(self) -> None:
         self.sides: dict[str, float] = {}
+        #: side -> the distance driven (the supervisor's odometer) when that side was
+        #: first recorded open, kept while it stays in ``sides``
+        self.opened_at_m: dict[str, float] = {}
+        #: the odometer of the decision being observed (set by the supervisor)
+        self.odometer = 0.0
         #: rises not taken (``commit.confirm_rise_s``): side -> (when, the level that
         #: made it a rise: ``1 + open_rise`` times the tau before it)
         self.pending: dict[str, tuple[float, float]] = {}
 
     def clear(self) -> None:
         """At a manoeuvre's start: its evidence has been used."""
-        self.sides, self.pending = {}, {}
+        self.sides, self.pending, self.opened_at_m = {}, {}, {}
 
     def observe(
         self,
@@ -84,16 +89,32 @@ class Openings:
                 name = outer_roi(cfg, side)
                 now = None if name is None else usable(readings, name)
                 if way == SIGN[side] and now is not None and now >= level:
-                    self.sides[side] = t
+                    self.record(side, t, c.memory_s)
                     del self.pending[side]
         flat_view = uniform(readings, cfg)
         for side in sides:
             other = self.sides.get(OTHER[side])
             tie = len(sides) == 2 or (other is not None and t - other <= c.tie_s)
             if not flat_view or tie:
-                self.sides[side] = t
+                self.record(side, t, c.memory_s)
             elif keep is not None:
                 self.pend(t, {side}, hist, cfg, c.open_rise)
+
+    def record(self, side: str, t: float, memory_s: float) -> None:
+        """``side`` seen to open at ``t``; the odometer kept from its first sighting
+        (a rise older than ``memory_s`` is forgotten, so one after it is a first)."""
+        last = self.sides.get(side)
+        if last is None or t - last > memory_s:
+            self.opened_at_m[side] = self.odometer
+        self.sides[side] = t
+
+    def driven_since(self, side: str, t: float, memory_s: float) -> float | None:
+        """Metres driven since ``side`` was first seen to open, if it is remembered
+        open at ``t`` (within ``memory_s`` of its last rise); else None."""
+        last, at = self.sides.get(side), self.opened_at_m.get(side)
+        if last is None or at is None or t - last > memory_s:
+            return None
+        return self.odometer - at
 
     def pend(
         self, t: float, sides: set[str], hist: History | None, cfg: Classify, fraction: float
@@ -121,3 +142,4 @@ class Openings:
         for side, when in list(self.sides.items()):
             if t - when >= age_s - 1e-9 and closed(readings, cfg, SIGN[side]):
                 del self.sides[side]
+                self.opened_at_m.pop(side, None)

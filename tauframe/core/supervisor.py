@@ -99,6 +99,7 @@ class Supervisor:
         self._straight_n = 0  # commands in a row that drove straight on
         self._t_prev: float | None = None
         self._travel = 0.0  # metres commanded since the last readings that were not blind
+        self._odo = 0.0  # metres commanded since the start (commit.approach_open_m)
         # headway_s / unseen_speed: the speed limit of the last decision; before the
         # first one nothing has been seen, so unseen_speed holds
         self._v_cap = math.inf if config.unseen_speed is None else config.unseen_speed
@@ -175,6 +176,7 @@ class Supervisor:
             if not still and abs(h - self._last_h) < c.rise_max_turn_rad:  # type: ignore[operator]
                 still = True  # a rise while the heading changed is the view moving, not a wall
             moving = not self._at_rest()
+            self.openings.odometer = self._odo
             self.openings.observe(
                 t, readings, hist, self.config, moving and still, turning=moving and not still
             )
@@ -186,13 +188,16 @@ class Supervisor:
                         t, o, e, readings, hist, self.config, avoid=avoid
                     )
                 ended = None if self._ended is None else self._ended[0]
-                step = self.approach.step(t, env, readings, self.config, self._v, ended)
+                side = "left" if self.approach.direction > 0 else "right"
+                past = self.openings.driven_since(side, t, c.memory_s)
+                step = self.approach.step(t, env, readings, self.config, self._v, ended, past)
                 if step == "approach":
                     return "turn"
                 if step == "start":
                     d = self.approach.direction
                     aim = fitted_target(readings, d) if c.fit_target else None
-                    self.manoeuvre = Manoeuvre(t, h, d, aim, self.approach.rule)
+                    least = c.approach_open_rad if self.approach.past_open else None
+                    self.manoeuvre = Manoeuvre(t, h, d, aim, self.approach.rule, least)
                     self.openings.clear()
                     self.blind.came_along = (
                         self.blind.course if self.blind.course is not None else h
@@ -207,6 +212,7 @@ class Supervisor:
             self.manoeuvre = None
             return env
         least = c.min_heading_rad if m.target is None else min(c.min_heading_rad, m.target)
+        least = least if m.least is None else m.least
         enough = turned >= least if turned is not None else t - m.t0 >= c.min_dwell_s
         view = env != "turn" if c.exit_on == "class" else env != "blind"
         done = enough and view and room_ahead(readings, self.config, self._v)
@@ -243,6 +249,7 @@ class Supervisor:
             self.blind.track(h, t - t_prev)
         if self._t_prev is not None and t > self._t_prev:
             self._travel += max(self._v, 0.0) * (t - self._t_prev)  # commanded, since seen
+            self._odo += max(self._v, 0.0) * (t - self._t_prev)
             if self.walls is not None:
                 self.walls.move(h, max(self._v, 0.0), t - self._t_prev)
         self._t_prev = t

@@ -109,3 +109,47 @@ def test_approach_ending_on_a_corridor_window_turns_on_that_decision() -> None:
     assert after, "no act phase after the approach"
     assert after[0].env == "turn"
     assert after[0].command.u <= -0.5  # min_u (default), towards the chosen side (right)
+
+
+def test_approach_step_ends_once_driven_past_the_opening() -> None:
+    # commit.approach_open_m: a corner sharper than 90 degrees opens metres before
+    # its wall ahead comes within approach_m; driven that far since, it turns there
+    cfg = config(approach_m=1.5, approach_open_m=5.0)
+    a = Approach()
+    assert a.step(0.0, "turn", FAR, cfg, 1.0, past_open_m=3.0) == "approach"
+    assert not a.past_open
+    assert a.step(0.65, "turn", FAR, cfg, 1.0, past_open_m=4.99) == "approach"
+    assert a.step(1.3, "turn", FAR, cfg, 1.0, past_open_m=5.0) == "start"
+    assert a.past_open and not a.active
+    # no opening remembered on the turn's side, or the setting off: approached as before
+    assert Approach().step(0.0, "turn", FAR, cfg, 1.0, past_open_m=None) == "approach"
+    off = config(approach_m=1.5)
+    assert Approach().step(0.0, "turn", FAR, off, 1.0, past_open_m=9.0) == "approach"
+    # a start on distance ahead is not one past the opening
+    b = Approach()
+    assert b.step(0.0, "turn", NEAR, cfg, 1.0, past_open_m=1.0) == "start" and not b.past_open
+
+
+def turned_by(approach_open_rad: float) -> float:
+    """The heading a committed left turn reached: the left wall ends (its outer ROI
+    rises) 2 s before the turn is classified, so at 1 m/s the robot is 2 m past the
+    rise, and with approach_open_m 1.0 the turn starts at once, far from the wall
+    ahead; the corridor's room ahead then comes back at once."""
+    sup = supervisor(
+        commit={"open_rise": 0.6, "approach_m": 1.0, "approach_open_m": 1.0,
+                "approach_open_rad": approach_open_rad, "min_heading_rad": 0.5, "min_u": 1.0,
+                "exit_windows": 1, "exit_on": "room", "exit_free_m": 1.0}
+    )
+    left_open = rd(5.5, 4.7, None, 4.8, 3.0)  # the far-left ROI sees through the opening
+    parts = [(CORRIDOR, 1.3), (left_open, 1.95), (FAR, 0.65), (CORRIDOR, 5.0)]
+    frames = drive(sup, parts, Body(0.0))
+    turning = [i for i, (_, d, _) in enumerate(frames) if d.command.u >= 0.5]
+    assert turning, "no committed left turn"
+    return frames[turning[-1] + 1][2]  # the heading once its last act phase is done
+
+
+def test_a_turn_begun_past_its_opening_turns_on_to_approach_open_rad() -> None:
+    # begun early, a corner's turn sees room ahead long before it is done (a 135
+    # degree corner's at 0.4 rad): it may not end before approach_open_rad
+    assert 1.2 <= turned_by(1.2) <= 1.2 + 0.5  # at most two act phases on
+    assert turned_by(0.5) < 1.0

@@ -141,3 +141,25 @@ def test_the_supervisor_keeps_a_rise_pending_while_its_heading_changes() -> None
         sup.commit(1.0, "corridor", risen("right"), History(corridor, 0.65))
         assert set(sup.openings.pending) == pending
         assert set(sup.openings.sides) == {"right"} - pending
+
+
+def test_openings_driven_since_counts_from_the_first_rise_of_a_remembered_side() -> None:
+    cfg = config(memory_s=10.0)
+    mem = Openings()
+    corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    hist = History(corridor, 0.65)
+    mem.odometer = 4.0
+    mem.observe(3.0, risen("left"), hist, cfg)
+    assert mem.driven_since("left", 3.0, cfg.commit.memory_s) == 0.0
+    assert mem.driven_since("right", 3.0, cfg.commit.memory_s) is None
+    # a second rise of the same opening does not restart the count
+    mem.odometer = 6.5
+    mem.observe(5.6, risen("left"), hist, cfg)
+    assert mem.driven_since("left", 5.6, 10.0) == 2.5
+    # older than memory_s since its last rise: forgotten, and a new rise counts afresh
+    assert mem.driven_since("left", 15.7, 10.0) is None
+    mem.odometer = 20.0
+    mem.observe(16.0, risen("left"), hist, cfg)
+    assert mem.driven_since("left", 16.0, 10.0) == 0.0
+    mem.clear()
+    assert mem.driven_since("left", 16.0, 10.0) is None
