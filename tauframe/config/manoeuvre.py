@@ -168,16 +168,18 @@ class Commit(Strict):
     approach_open_m: float | None = Field(
         None,
         gt=0.0,
-        description="an approach also ends once the robot has driven this far since the"
-        " turn side was first seen to open (its outer ROI looks ahead of the robot, so"
-        " the corner is then behind it): a corner sharper than 90 degrees opens long"
-        " before its wall ahead comes within approach_m; null: off",
+        description="an approach (approach_m) also ends once the robot has driven this far"
+        " since the turn side was first seen to open (its outer ROI sees a wall end about"
+        " 2.7 m before the robot reaches it): a corner sharper than 90 degrees opens long"
+        " before its wall ahead comes within approach_m; null: off; no effect without"
+        " approach_m",
     )
     approach_open_rad: float = Field(
         1.2,
         gt=0.0,
-        description="the least heading change before a turn begun by approach_open_m may"
-        " end (instead of min_heading_rad or its fitted target): begun early, a 135 degree"
+        description="the least heading change before a turn begun with approach_open_m's"
+        " distance reached may end (instead of min_heading_rad or its fitted target): begun"
+        " early, a 135 degree"
         " corner's turn saw room ahead after 0.4-0.5 rad, ended, and was turned back",
     )
     approach_max_s: float = Field(8.0, gt=0.0, description="longest approach before turning")

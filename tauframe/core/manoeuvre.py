@@ -157,7 +157,8 @@ class Approach:
         self.rule = ""  # the rule that chose it
         self._room = math.inf  # metres ahead when the approach began
         self._farther = 0  # decisions in a row that saw clearly more room than that
-        #: whether the last start was ``commit.approach_open_m``'s (the opening behind)
+        #: whether the last start came with ``commit.approach_open_m``'s distance
+        #: reached (whatever else also started it: blind, the wall near, the time)
         self.past_open = False
 
     @property

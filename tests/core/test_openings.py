@@ -163,3 +163,15 @@ def test_openings_driven_since_counts_from_the_first_rise_of_a_remembered_side()
     assert mem.driven_since("left", 16.0, 10.0) == 0.0
     mem.clear()
     assert mem.driven_since("left", 16.0, 10.0) is None
+
+
+def test_openings_forget_the_odometer_with_the_side() -> None:
+    cfg = config(forget_open_s=1.0, memory_s=10.0)
+    mem = Openings()
+    corridor = view(fl=seen("fl", 0.0, 1.9, 1.0), fr=seen("fr", 0.0, -1.9, 1.0))
+    mem.odometer = 3.0
+    mem.observe(3.0, risen("right"), History(corridor, 0.65), cfg)
+    assert mem.driven_since("right", 3.0, 10.0) == 0.0
+    mem.odometer = 4.3
+    mem.observe(4.3, corridor, History(corridor, 0.65), cfg)  # its wall along the path
+    assert mem.driven_since("right", 4.3, 10.0) is None and mem.opened_at_m == {}
