@@ -82,15 +82,17 @@ def open_side_rule(
 
     In order: a sharp corner's shape (``sharp_corner``); one outer ROI empty and the
     other looking through an opening (``through_opening``); the outermost mirrored
-    pair that both have a reading, if they differ by
-    ``OUTER_MARGIN`` of their sum; the mirrored pairs together (turn towards the larger
-    taus: the side that is farther away); a side that emptied since the last decision
-    (its wall ended); a side with no reading while the other has one (nothing close
-    there); a side whose nearest reading is ``NEARER`` times nearer than the other's
-    (its wall is there); an outer ROI empty with every inner pair reading
-    (``one_outer_empty``); the pairs' sum however small; ``prefer``. A missing
-    reading alone is weak evidence of an opening — on a sparse wall a ROI is often
-    empty next to a wall — so it comes after the taus.
+    pair that both have a reading, if they differ by ``OUTER_MARGIN`` of their sum;
+    the mirrored pairs together (turn towards the larger taus: the side that is
+    farther away); a side that emptied since the last decision (its wall ended); with
+    one side reading: towards it if its nearest reading is at least ``SEEN_FARTHER`` x
+    the centre's tau (a near, featureless surface ahead), else away from the wall its
+    plane fit shows, else the side with no reading (nothing close there); a side whose
+    nearest reading is ``NEARER`` times nearer than the other's (its wall is there);
+    an outer ROI empty with every inner pair reading (``one_outer_empty``); the pairs'
+    sum however small; ``prefer``. A missing reading alone is weak evidence of an
+    opening — on a sparse wall a ROI is often empty next to a wall — so it comes after
+    the taus.
 
     Why the outer pair first: at a corner the inner ROIs look at the wall ahead, which
     every ROI sees alike, and a heading yawed by a few degrees makes the side it is
@@ -120,9 +122,6 @@ def open_side_rule(
         return (1.0 if "left" in gone else -1.0), "emptied"
     has_left, has_right = seen(readings, cfg.left), seen(readings, cfg.right)
     if has_left != has_right:
-        wall = fitted_side(readings, 1.0 if has_left else -1.0)
-        if wall is not None:
-            return -wall, "one_side_fit"  # away from the seen wall, on its side by its plane fit
         names = (cfg.left if has_left else cfg.right) or []
         taus = [v for n in names if (v := usable(readings, n)) is not None]
         centre = usable(readings, cfg.centre)
@@ -130,8 +129,16 @@ def open_side_rule(
             # the seen side reads farther than what is ahead: the heading points at a
             # near surface that recedes towards that side (a robot yawed at a wall whose
             # texture shows nothing); along a corridor or into an L the sides always read
-            # nearer than the centre, so the empty side is the opening only then
+            # nearer than the centre, so the empty side is the opening only then. Before
+            # the seen side's plane fit: where that fit finds the seen side's own, far
+            # wall (the only case where the two rules differ), turning away from it
+            # turned into the near one (an off-centre start yawed 0.3 rad at its wall,
+            # 0.16 m of clearance, both bodies: one_side_fit at the first decision, a
+            # collision at 1.2 s)
             return (1.0 if has_left else -1.0), "one_side_farther"
+        wall = fitted_side(readings, 1.0 if has_left else -1.0)
+        if wall is not None:
+            return -wall, "one_side_fit"  # away from the seen wall, on its side by its plane fit
         return (-1.0 if has_left else 1.0), "one_side_seen"
     if has_left and has_right:  # both read, but not in a mirrored pair
         near_l, near_r = nearest(readings, cfg.left), nearest(readings, cfg.right)

@@ -13,10 +13,10 @@ from core.test_manoeuvre import SIDES, supervisor
 from core.test_wallfit import wall_taus
 
 from tauframe.config.settings import Classify, SupervisorConfig
-from tauframe.core.direction import along_wall
+from tauframe.core.direction import along_wall, open_side_rule
 from tauframe.core.manoeuvre import Manoeuvre, choose_direction, converging, fitted_target
 from tauframe.core.types import RoiReading, WallFit
-from tauframe.core.wallfit import fit_wall
+from tauframe.core.wallfit import fit_wall, fitted_side
 
 CFG = Classify(**SIDES)
 #: normalised image x of the paper's five ROIs (the left ones negative)
@@ -191,3 +191,18 @@ def test_a_turn_with_the_wall_ahead_within_the_approach_avoids_it() -> None:
     sup.heading.value, sup._v = 0.0, 0.5
     assert sup.decide(0.4, start, "act").env == "turn"
     assert sup.approach.direction == -1.0  # away from the near left wall
+
+
+def test_open_side_a_seen_side_farther_than_ahead_wins_over_its_wall_fit() -> None:
+    # started 1 m off centre in a 3 m corridor, yawed 0.3 rad at the left wall, which
+    # shows no features that near: the centre reads that wall about 1.6 m ahead (3.1 s
+    # at 0.5 m/s, no fit of its own), the right ROIs their own wall 2.5 m away, farther
+    start = view(c=RoiReading("c", 3.1, 30, None), r=seen("r", 0.3, -2.5),
+                 fr=seen("fr", 0.3, -2.5))  # fmt: skip
+    assert fitted_side(start, -1.0) == -1.0  # the fit finds the right wall...
+    assert open_side_rule(start, CFG, None) == (-1.0, "one_side_farther")  # ...not the way
+    # into an L to the left, its wall ahead 3 m away (6 s): the right wall, seen 2.7 m
+    # ahead, reads nearer than that (it ends at the wall ahead, so it always does), and
+    # the fit decides
+    l_left = view(c=frontal("c", 6.0), r=frontal("r", 6.0), fr=seen("fr", 0.0, -1.9))
+    assert open_side_rule(l_left, CFG, None) == (1.0, "one_side_fit")
