@@ -21,7 +21,7 @@ from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History, inner, usable
 from tauframe.core.direction import along_wall, open_side_rule, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
-from tauframe.core.wallfit import crossing, wall_bearing
+from tauframe.core.wallfit import crossing, wall_bearing, walls
 
 
 def wrap(a: float) -> float:
@@ -288,8 +288,30 @@ def converging(readings: Readings, side: float) -> bool:
     vanishing 0.54, 0.58 and 0.88 rad to the left, heading -0.31, -0.63, -0.88).
     At an L taken in two goes the wall on the turn's side is the new leg's inner one,
     which diverges; a wall that is not followable (``MAX_BEARING``) is not read. It is
-    ``wallfit.crossing`` with a larger margin."""
-    return crossing(readings, side, CONVERGING_RAD)
+    ``wallfit.crossing`` with a larger margin, and the walls fitted on both sides
+    together (their count-weighted median bearing) must vanish that way too: walls
+    that run along one corridor vanish together, and one ROI's fit of a few features
+    is noise where the others disagree. A centre fit of 6 features vanishing 0.36 rad
+    right, against 110 in the right ROIs showing their wall vanishing 0.16-0.24 rad
+    left, turned a 90-degree corner back the way it came (L left, unicycle,
+    bernoulli, 3.85 m, centred, suite seed 1: a timeout)."""
+    together = all_bearing(readings)
+    agree = together is not None and -side * together >= CONVERGING_RAD
+    return agree and crossing(readings, side, CONVERGING_RAD)
+
+
+def all_bearing(readings: Readings) -> float | None:
+    """The count-weighted median vanishing bearing of every followable fit, whichever
+    side it puts its wall on (:func:`tauframe.core.wallfit.wall_bearing` for both)."""
+    fits = sorted((f.bearing, n) for f, n in walls(readings))
+    if not fits:
+        return None
+    half, acc = sum(n for _, n in fits) / 2.0, 0
+    for bearing, n in fits:
+        acc += n
+        if acc >= half:
+            return bearing
+    return fits[-1][0]
 
 
 def fitted_target(readings: Readings, direction: float) -> float | None:

@@ -86,6 +86,20 @@ def test_converging_is_a_wall_on_that_side_running_across_the_way() -> None:
     assert not converging(along, -1.0)
 
 
+def test_converging_is_not_one_fit_against_the_walls_the_others_fit() -> None:
+    # a handful of centre features fitted as a left wall across the way, while the
+    # right ROIs see their wall vanish to the left: the corridor goes left (suite seed 1)
+    c = seen("c", 0.6, 0.8)
+    c = RoiReading("c", c.value, 6, c.wall)
+    right = {"r": seen("r", -0.2, -1.4), "fr": seen("fr", -0.2, -1.4)}
+    assert all(r.wall is not None and r.wall.bearing > 0.1 for r in right.values())
+    assert not converging(view(c=c, **right), 1.0)
+    assert converging(view(c=c), 1.0)  # alone it is all there is to go by
+    # the left wall fitted by more features than the right one: it converges
+    left = {n: seen(n, 0.6, 0.8) for n in ("fl", "l", "c")}
+    assert converging(view(**left, **right), 1.0)
+
+
 def test_choose_direction_does_not_continue_into_a_converging_wall() -> None:
     cfg = SupervisorConfig.model_validate({"classify": SIDES, "commit": {"continue_s": 3.0}})
     at_right = view(l=seen("l", -0.6, -0.8), c=seen("c", -0.6, -0.8), r=seen("r", -0.6, -0.8))
