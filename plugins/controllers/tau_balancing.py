@@ -114,6 +114,13 @@ class TauBalancingConfig(BaseModel):
         " (tan of the outer ROI's angle over the inner's: 2.26 for paper5); None: off",
     )
 
+    unseen_max_u: float | None = Field(
+        None,
+        ge=0.0,
+        description="the largest turn towards a side whose outer ROI (the first pair's)"
+        " has no reading, rad/s: a wall with no features is not known to be far; None: off",
+    )
+
     @model_validator(mode="before")
     @classmethod
     def _shorthand_defaults(cls, data: Any) -> Any:
@@ -196,7 +203,25 @@ class TauBalancing:
             bearing = heading_error(readings)
             if bearing is not None:
                 u += c.align_k * bearing
-        return Command(c.v, saturate(u, c.max_u), self.name, state.phase)
+        return Command(
+            c.v, saturate(self.towards_unseen(u, readings), c.max_u), self.name, state.phase
+        )
+
+    def towards_unseen(self, u: float, readings: Readings) -> float:
+        """``unseen_max_u``: u no larger than that towards a side whose outer ROI reads
+        nothing. Why: the pairs steer towards the side that reads farther, and an inner
+        ROI looking past a bare wall reads far; at a 45 degree L on sparse walls the
+        law turned left 1-2 m before the inner corner at u = 0.3-0.6 with ``fl``
+        empty and cut the corner (18 of the quick form's 144 45-degree runs)."""
+        limit = self.config.unseen_max_u
+        if limit is None or not self.pairs:
+            return u
+        outer = self.pairs[0]
+        if u > limit and usable(readings, outer.left) is None:
+            return limit
+        if u < -limit and usable(readings, outer.right) is None:
+            return -limit
+        return u
 
 
 @hookimpl

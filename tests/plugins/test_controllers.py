@@ -377,6 +377,25 @@ def test_tau_balancing_fallback_ratio_balances_sides_without_a_complete_pair() -
     assert law.command({"l": reading(1.3, "l")}, ACT).u == 0.0
 
 
+def test_tau_balancing_unseen_max_u_caps_turns_towards_an_unread_outer_roi() -> None:
+    cfg = dict(v=1.0, max_u=1.0, pairs=[{"left": "fl", "right": "fr", "k": 0.1},
+                                      {"left": "l", "right": "r", "k": 0.1}])  # fmt: skip
+    law = TauBalancing(TauBalancingConfig(**cfg, unseen_max_u=0.2))  # type: ignore[arg-type]
+    plain = TauBalancing(TauBalancingConfig(**cfg))  # type: ignore[arg-type]
+    # L 45 left, posters: fl bare, l looking past the wall's end reads far
+    past = {"l": reading(9.3, "l"), "r": reading(4.5, "r"), "fr": reading(3.1, "fr")}
+    assert plain.command(past, ACT).u == pytest.approx(0.48)
+    assert law.command(past, ACT).u == pytest.approx(0.2)
+    # away from the unread side, or with its outer ROI reading: as before
+    away = {"l": reading(3.0, "l"), "r": reading(6.0, "r"), "fr": reading(3.1, "fr")}
+    assert law.command(away, ACT).u == pytest.approx(plain.command(away, ACT).u)
+    assert plain.command(away, ACT).u == pytest.approx(-0.3)
+    both = {**past, "fl": reading(4.0, "fl")}
+    assert law.command(both, ACT).u == pytest.approx(plain.command(both, ACT).u)
+    mirrored = {"r": reading(9.3, "r"), "l": reading(4.5, "l"), "fl": reading(3.1, "fl")}
+    assert law.command(mirrored, ACT).u == pytest.approx(-0.2)
+
+
 def test_controllers_are_registered(registry: Registry) -> None:
     names = registry.names("controller")
     for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
