@@ -21,7 +21,7 @@ from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History, inner, usable
 from tauframe.core.direction import along_wall, open_side_rule, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
-from tauframe.core.wallfit import crossing, wall_bearing, walls
+from tauframe.core.wallfit import crossing, wall_bearing
 
 
 def wrap(a: float) -> float:
@@ -295,23 +295,9 @@ def converging(readings: Readings, side: float) -> bool:
     right, against 110 in the right ROIs showing their wall vanishing 0.16-0.24 rad
     left, turned a 90-degree corner back the way it came (L left, unicycle,
     bernoulli, 3.85 m, centred, suite seed 1: a timeout)."""
-    together = all_bearing(readings)
+    together = wall_bearing(readings, None)
     agree = together is not None and -side * together >= CONVERGING_RAD
     return agree and crossing(readings, side, CONVERGING_RAD)
-
-
-def all_bearing(readings: Readings) -> float | None:
-    """The count-weighted median vanishing bearing of every followable fit, whichever
-    side it puts its wall on (:func:`tauframe.core.wallfit.wall_bearing` for both)."""
-    fits = sorted((f.bearing, n) for f, n in walls(readings))
-    if not fits:
-        return None
-    half, acc = sum(n for _, n in fits) / 2.0, 0
-    for bearing, n in fits:
-        acc += n
-        if acc >= half:
-            return bearing
-    return fits[-1][0]
 
 
 def fitted_target(readings: Readings, direction: float) -> float | None:

@@ -166,10 +166,11 @@ def wall_side(
     return None
 
 
-def wall_bearing(readings: Readings, side: float) -> float | None:
+def wall_bearing(readings: Readings, side: float | None) -> float | None:
     """The vanishing bearing (rad, left positive) of the wall on ``side``: the
-    count-weighted median over the ROIs whose fit puts their wall there."""
-    fits = [(f.bearing, n) for f, n in walls(readings) if f.side == side]
+    count-weighted median over the ROIs whose fit puts their wall there (``None``:
+    over every fit, whichever side it puts its wall on)."""
+    fits = [(f.bearing, n) for f, n in walls(readings) if side is None or f.side == side]
     if not fits:
         return None
     fits.sort()

@@ -150,6 +150,8 @@ def test_wall_bearing_is_the_count_weighted_median_of_that_side() -> None:
     }
     assert wall_bearing(readings, 1.0) == pytest.approx(math.atan(-0.3))
     assert wall_bearing(readings, -1.0) == pytest.approx(math.atan(0.5))
+    # no side: every fit, weighted alike (30 + 10 of 70 reach the median at atan(-0.1))
+    assert wall_bearing(readings, None) == pytest.approx(math.atan(-0.1))
     assert wall_bearing({}, 1.0) is None
 
 
