@@ -214,7 +214,7 @@ class TauBalancing:
         law turned left 1-2 m before the inner corner at u = 0.3-0.6 with ``fl``
         empty and cut the corner (18 of the quick form's 144 45-degree runs)."""
         limit = self.config.unseen_max_u
-        if limit is None or not self.pairs:
+        if limit is None:  # the config ensures at least one pair
             return u
         outer = self.pairs[0]
         if u > limit and usable(readings, outer.left) is None:

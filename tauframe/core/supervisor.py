@@ -248,9 +248,9 @@ class Supervisor:
         if t_prev is not None and self.manoeuvre is None and not self._blind:
             self.blind.track(h, t - t_prev)
         if self._t_prev is not None and t > self._t_prev:
-            step = max(self._v, 0.0) * (t - self._t_prev)  # metres commanded
-            self._travel += step  # since the last readings that were not blind
-            self._odo += step
+            metres = max(self._v, 0.0) * (t - self._t_prev)  # commanded
+            self._travel += metres  # since the last readings that were not blind
+            self._odo += metres
             if self.walls is not None:
                 self.walls.move(h, max(self._v, 0.0), t - self._t_prev)
         self._t_prev = t
