@@ -112,6 +112,13 @@ class Commit(Strict):
         " if, within this, a decision finds the other side's outer ROI alone along a wall"
         " (the along-wall cue); null: off",
     )
+    reverse_min_m: float | None = Field(
+        None,
+        gt=0.0,
+        description="within continue_s of the last turn's end and with less than this"
+        " driven since, a single-side rule (one_side_fit, one_side_seen) does not turn"
+        " the other way: the last turn's way is kept; null: off",
+    )
     continue_max_rad: float | None = Field(
         None,
         gt=0.0,

@@ -235,6 +235,14 @@ class Classify(Strict):
         description="a side whose feature count falls below this fraction of its last"
         " count (from at least 2 x min_count) has opened: turn towards it",
     )
+    slope_rad: float | None = Field(
+        None,
+        gt=0.0,
+        lt=1.5,
+        description="the outer ROIs' fitted walls converging ahead by at least this: a"
+        " corner sharper than 90 degrees towards the wall that deviates more, if the other"
+        " side is closed (direction.sloped_corner); null: off",
+    )
     sharp_partial: bool = Field(
         False,
         description="read a corner sharper than 90 degrees (direction.sharp_corner) also"

@@ -12,7 +12,7 @@ from __future__ import annotations
 from tauframe.config.settings import Classify
 from tauframe.core.classify import History, emptied, outer_roi, seen, usable
 from tauframe.core.types import Readings
-from tauframe.core.wallfit import fitted_side
+from tauframe.core.wallfit import fitted_side, walls
 
 
 def along_wall(readings: Readings, cfg: Classify) -> float | None:
@@ -75,13 +75,21 @@ def open_side(
 
 
 def open_side_rule(
-    readings: Readings, cfg: Classify, history: History | None, prefer: str = "left"
+    readings: Readings,
+    cfg: Classify,
+    history: History | None,
+    prefer: str = "left",
+    avoid: bool = False,
 ) -> tuple[float, str]:
     """Which way to turn, +1 left or -1 right, chosen once per manoeuvre, and the name
     of the rule that chose it (``tauframe resupervise --rules`` tallies them).
 
     In order: a sharp corner's shape (``sharp_corner``); one outer ROI empty and the
-    other looking through an opening (``through_opening``); the outermost mirrored
+    other looking through an opening (``through_opening``); with ``slope_rad``, a
+    sharp corner's shape in the walls' plane fits (``sloped_corner``), unless the turn
+    ``avoid``s a near surface (``manoeuvre.close``: the robot yawed at a wall, whose
+    near part's fit is the slope; at the suite's off-centre starts it turned into
+    it); the outermost mirrored
     pair that both have a reading, if they differ by ``OUTER_MARGIN`` of their sum;
     the mirrored pairs together (turn towards the larger taus: the side that is
     farther away); a side that emptied since the last decision (its wall ended); with
@@ -107,6 +115,9 @@ def open_side_rule(
     through = through_opening(readings, cfg)
     if through is not None:
         return through, "through_opening"
+    sloped = None if avoid else sloped_corner(readings, cfg)
+    if sloped is not None:
+        return sloped, "sloped_corner"
     pairs = list(zip(cfg.left or [], cfg.right or [], strict=False))
     for ln, rn in reversed(pairs):  # the outermost pair that both read
         lv, rv = usable(readings, ln), usable(readings, rn)
@@ -182,6 +193,63 @@ def through_opening(readings: Readings, cfg: Classify) -> float | None:
     return -empty
 
 
+def sloped_corner(readings: Readings, cfg: Classify) -> float | None:
+    """+1 (left) or -1 (right) when the outer ROIs' plane fits show the two side walls
+    converging ahead by at least ``cfg.slope_rad`` (the right wall's vanishing bearing
+    minus the left one's, each outer ROI's fit on its own side: ``own_wall``), that
+    side's wall deviating more from the heading than the other's, and the other side
+    closed: none of its ROIs not looking at the sloped wall reads more than
+    ``SLOPE_CLOSED`` x as far as the sloped wall or the centre do. None otherwise,
+    or when off.
+
+    Why: past 90 degrees the new leg's outer wall comes back on the open side, so
+    that side's outer ROI reads *nearer* and the outer pair turns the wrong way;
+    ``sharp_corner`` reads the shape from the taus alone, and misses it where an ROI
+    is empty or the slope is just under its bound. The walls' bearings show it
+    directly: the closed side's wall runs along the corridor (its bearing is the
+    heading's error), the returning wall vanishes towards the closed side. Measured
+    on the quick form's 135 degree L (seeds 0-2): the outer pair chose 34 of its
+    committed turns near the corner, 24 of them the wrong way; at the approach's
+    start the open side's fits vanished 0.34-0.85 rad more towards the closed side
+    than the closed side's did. A 45 degree corner the other way shows the same
+    slope, but there the other side's outer ROI looks down the new leg (no wall of
+    its own side, or one parallel to the sloped one), hence the closed side's test.
+    An inner ROI of the closed side may see the sloped wall across the centre (its
+    fit says so): it is read as the sloped wall's."""
+    if cfg.slope_rad is None:
+        return None
+    lb, rb = own_wall(readings, cfg, 1.0), own_wall(readings, cfg, -1.0)
+    if lb is None or rb is None or rb - lb < cfg.slope_rad:  # parallel: 0, whatever the yaw
+        return None
+    if abs(lb) == abs(rb):
+        return None
+    side = 1.0 if abs(lb) > abs(rb) else -1.0  # the wall deviating more is the sloped one
+    names = (cfg.right if side > 0 else cfg.left) or []
+    sloped = [v for n, r in readings.items() if r.wall is not None and r.wall.side == side
+              and (v := usable(readings, n)) is not None]  # fmt: skip
+    c = usable(readings, cfg.centre)
+    reach = max([*sloped, *([] if c is None else [c])], default=None)
+    other = [
+        v
+        for n in names
+        if (v := usable(readings, n)) is not None
+        and not ((w := readings[n].wall) is not None and w.side == side)
+    ]
+    if not other or reach is None or max(other) > SLOPE_CLOSED * reach:
+        return None
+    return side
+
+
+def own_wall(readings: Readings, cfg: Classify, side: float) -> float | None:
+    """The vanishing bearing of the wall that ``side``'s outermost ROI fits on its own
+    side (a followable fit, ``wallfit.walls``), or None. The outer ROIs: an inner one
+    at a right-angled corner often fits the wall ahead, at 0.9-1 rad (quick form,
+    posters: three 90 degree corners turned the wrong way on such a fit)."""
+    name = outer_roi(cfg, "left" if side > 0 else "right")
+    fits = walls(readings, [name]) if name is not None else []
+    return fits[0][0].bearing if fits and fits[0][0].side == side else None
+
+
 def sharp_corner(readings: Readings, cfg: Classify) -> float | None:
     """+1 (left) or -1 (right) when the readings show a corner sharper than 90 degrees,
     turning towards the side that reads nearer; None otherwise.
@@ -234,6 +302,10 @@ def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
 
 #: along_wall: an outer ROI's fitted wall within this of the heading runs along the path
 ALONG_RAD = 0.15
+#: sloped_corner: the closed side reads at most this many times as far as the sloped
+#: wall or the centre (its wall runs to where the sloped one meets it; an opening's
+#: view down a new leg reads far beyond)
+SLOPE_CLOSED = 1.25
 #: sharp_corner: the far inner ROI at least this many times the near one (a sloping wall)
 SHARP_SLOPE = 1.3
 #: sharp_corner: the far outer ROI at most this many times the near one (no opening seen)

@@ -220,6 +220,7 @@ def choose_direction_rule(
     hist: History | None,
     config: SupervisorConfig,
     avoid: bool = False,
+    driven: float | None = None,
 ) -> tuple[float, str]:
     """A new manoeuvre's direction and the name of the rule that chose it (what
     ``tauframe resupervise --rules`` tallies against the corners), in order: with
@@ -233,7 +234,9 @@ def choose_direction_rule(
     to end (``opened``: side -> when, ``openings.Openings``) within ``memory_s``
     and not forgotten since (``forget_open_s``), both within ``tie_s`` of
     each other a T (``prefer``; with none set, ``open_side``), else the latest;
-    else ``open_side`` of the readings."""
+    else ``open_side`` of the readings — with ``commit.reverse_min_m``, a single-side
+    rule's choice against a turn that ended within ``continue_s``, ``driven`` (metres
+    commanded since) less than that, keeps the last turn's way."""
     c = config.commit
     recent = {k: w for k, w in opened.items() if t - w <= c.memory_s}
     if c.along_wall and not avoid:
@@ -260,7 +263,7 @@ def choose_direction_rule(
             # where a fixed side cannot (12 of 12 such ties in S, U, Z and L worlds of
             # the suite's seed 4000, every world kind's seed 6108 and the gaze
             # suite's seeds 40-59; a fixed left was right in 4)
-            d, rule = open_side_rule(readings, config.classify, hist, c.fallback_side)
+            d, rule = open_side_rule(readings, config.classify, hist, c.fallback_side, avoid)
             return d, "tie/" + rule
         return (1.0 if c.prefer == "left" else -1.0), "tie_prefer"
     if recent:  # one wall ended (the latest): an L's open side
@@ -269,9 +272,26 @@ def choose_direction_rule(
             if sharp is not None:
                 return sharp, "opened_both/sharp_corner"
         return (1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0), "opened"
-    d, rule = open_side_rule(readings, config.classify, hist, c.fallback_side)
+    d, rule = open_side_rule(readings, config.classify, hist, c.fallback_side, avoid)
+    if (
+        c.reverse_min_m is not None
+        and rule in SINGLE_SIDE
+        and ended is not None
+        and d != ended[1]
+        and t - ended[0] <= c.continue_s
+        and driven is not None
+        and driven < c.reverse_min_m
+    ):
+        # one side's few features, seen straight after a rotation in place, against
+        # the turn the robot is in: at 135 degree corners a turn ended blind 1.0-1.4 rad
+        # in, the fallback rotated on, and the first view (one ROI, 6-9 features of the
+        # wall ahead) turned it back (quick form: 5 of 5 such reversals the wrong way)
+        return ended[1], "continue_single_side"
     return d, "open_side/" + rule
 
+
+#: open_side's rules that read one side only (``commit.reverse_min_m``)
+SINGLE_SIDE = ("one_side_fit", "one_side_seen")
 
 #: converging: the wall's vanishing bearing at least this far to the other side, rad
 CONVERGING_RAD = 0.3

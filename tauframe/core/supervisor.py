@@ -114,6 +114,7 @@ class Supervisor:
         self._turned_to: float | None = None  # the direction of the last manoeuvre
         self.openings = Openings()  # where the side walls were seen to end
         self._ended: tuple[float, float, float | None] | None = None  # when, way, how far
+        self._ended_odo = 0.0  # the odometer there (commit.reverse_min_m)
         self._exits = 0  # decisions in a row that would end the manoeuvre
         self.approach = Approach()  # a classified turn driven towards (commit.approach_m)
         self._last_h: float | None = None  # the measured heading at the last decision
@@ -184,8 +185,9 @@ class Supervisor:
                 if not self.approach.active:  # chosen once, when the turn is classified
                     o, e = self.openings.sides, self._ended
                     avoid = close(readings, self.config, self._v)  # a near surface, not a corner
+                    driven = None if e is None else self._odo - self._ended_odo
                     self.approach.direction, self.approach.rule = choose_direction_rule(
-                        t, o, e, readings, hist, self.config, avoid=avoid
+                        t, o, e, readings, hist, self.config, avoid=avoid, driven=driven
                     )
                 ended = None if self._ended is None else self._ended[0]
                 side = "left" if self.approach.direction > 0 else "right"
@@ -221,7 +223,7 @@ class Supervisor:
             # done; blind here hands over to the blind fallback, which rotates on
             # the same way (``_turned_to``) rather than choosing again
             self.manoeuvre, self._turned_to = None, m.direction
-            self._ended = (t, m.direction, turned)
+            self._ended, self._ended_odo = (t, m.direction, turned), self._odo
             if env == "turn" and not c.exit_hysteresis:  # judged afresh: turn_tau_s
                 env = classify(readings, self.config.classify, history=hist)
             return env

@@ -22,7 +22,7 @@ from tauframe.plugins.controllers.single_wall import SingleWall, SingleWallConfi
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.classify import History
 from tauframe.core.manoeuvre import choose_direction, choose_direction_rule
-from tauframe.core.types import ControlState
+from tauframe.core.types import ControlState, RoiReading, WallFit
 
 
 def test_a_rise_while_the_heading_changes_is_not_an_opening() -> None:
@@ -168,3 +168,36 @@ def test_choose_direction_rule_names_the_carry_on_and_the_fresh_choice() -> None
         1.0,
         "opened",
     )
+
+
+def test_choose_direction_reverse_min_m_keeps_a_turn_one_side_would_undo() -> None:
+    """A 135 degree L (quick form, skid-steer, bernoulli, seed 1): the left turn ended
+    blind 1.3 rad in, the fallback rotated on in place, and the first view (r alone, 9
+    features, a fit putting the wall on the left) turned the robot back right."""
+    base = {"classify": {**SIDES}, "commit": {"continue_s": 3.0, "continue_max_rad": 1.0}}
+    wall_left = WallFit(a=0.6, b=-1.0)  # nearest on the left
+    one_side = {
+        **rd(None, None, None, None, None),
+        "r": RoiReading("r", 1.8, 9, wall_left),
+    }
+    ended = (13.7, 1.0, 1.3)  # left, past continue_max_rad: not carried on by itself
+    off = SupervisorConfig.model_validate(base)
+    assert choose_direction_rule(15.0, {}, ended, one_side, None, off, driven=0.02) == (
+        -1.0,
+        "open_side/one_side_fit",
+    )
+    on = SupervisorConfig.model_validate(
+        {**base, "commit": {**base["commit"], "reverse_min_m": 0.5}}
+    )
+    assert choose_direction_rule(15.0, {}, ended, one_side, None, on, driven=0.02) == (
+        1.0,
+        "continue_single_side",
+    )
+    # driven away since, or too long ago, or no odometer: the rule's choice stands
+    for t, driven in ((15.0, 0.8), (17.0, 0.02), (15.0, None)):
+        d, rule = choose_direction_rule(t, {}, ended, one_side, None, on, driven=driven)
+        assert (d, rule) == (-1.0, "open_side/one_side_fit")
+    # a rule that reads both sides still turns back (an overshoot corrected)
+    both = rd(2.8, 2.9, 2.5, 3.4, 3.3)
+    d, rule = choose_direction_rule(15.0, {}, ended, both, None, on, driven=0.02)
+    assert d == -1.0 and rule.startswith("open_side/")
