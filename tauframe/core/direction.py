@@ -197,10 +197,10 @@ def sloped_corner(readings: Readings, cfg: Classify) -> float | None:
     """+1 (left) or -1 (right) when the outer ROIs' plane fits show the two side walls
     converging ahead by at least ``cfg.slope_rad`` (the right wall's vanishing bearing
     minus the left one's, each outer ROI's fit on its own side: ``own_wall``), that
-    side's wall deviating more from the heading than the other's, and the other side
-    closed: none of its ROIs not looking at the sloped wall reads more than
-    ``SLOPE_CLOSED`` x as far as the sloped wall or the centre do. None otherwise,
-    or when off.
+    side's wall deviating more from the heading than the other's and its outer ROI
+    reading nearer than the other outer ROI, and the other side closed: none of its
+    ROIs not looking at the sloped wall reads more than ``SLOPE_CLOSED`` x as far as
+    the sloped wall or the centre do. None otherwise, or when off.
 
     Why: past 90 degrees the new leg's outer wall comes back on the open side, so
     that side's outer ROI reads *nearer* and the outer pair turns the wrong way;
@@ -224,6 +224,12 @@ def sloped_corner(readings: Readings, cfg: Classify) -> float | None:
     if abs(lb) == abs(rb):
         return None
     side = 1.0 if abs(lb) > abs(rb) else -1.0  # the wall deviating more is the sloped one
+    sides = ("left", "right") if side > 0 else ("right", "left")  # the sloped one first
+    near, far = (usable(readings, outer_roi(cfg, k)) for k in sides)
+    if near is None or far is None or near >= far:
+        # the open side reads nearer (``sharp_corner``); a heading yawed towards the
+        # closed side by half the slope swaps which bearing is larger, not this
+        return None
     names = (cfg.right if side > 0 else cfg.left) or []
     sloped = [v for n, r in readings.items() if r.wall is not None and r.wall.side == side
               and (v := usable(readings, n)) is not None]  # fmt: skip

@@ -285,7 +285,9 @@ def choose_direction_rule(
         # one side's few features, seen straight after a rotation in place, against
         # the turn the robot is in: at 135 degree corners a turn ended blind 1.0-1.4 rad
         # in, the fallback rotated on, and the first view (one ROI, 6-9 features of the
-        # wall ahead) turned it back (quick form: 5 of 5 such reversals the wrong way)
+        # wall ahead) turned it back (quick form: 5 of 5 such reversals the wrong way).
+        # It holds when the turn ``avoid``s a near surface too: facing the new leg's
+        # outer wall close is such a view, and it is where the reversals were measured
         return ended[1], "continue_single_side"
     return d, "open_side/" + rule
 

@@ -106,11 +106,13 @@ def test_sloped_corner_reads_the_sloped_wall_across_the_centre_without_a_centre(
 def test_sloped_corner_takes_the_wall_that_deviates_more_as_the_sloped_one() -> None:
     # both walls converge ahead, the right one more: the right is the sloped one
     funnel = view(
-        (1.9, wall(1, -0.2)), (2.9, wall(1, -0.2)), 3.8, (3.5, wall(-1, 0.5)), (2.4, wall(-1, 0.5))
+        (2.6, wall(1, -0.2)), (2.9, wall(1, -0.2)), 3.8, (3.5, wall(-1, 0.5)), (1.9, wall(-1, 0.5))
     )
     assert sloped_corner(funnel, ON) == -1.0
+    # unless the sloped side's outer ROI reads no nearer than the other's
+    assert sloped_corner(dict(funnel, fr=RoiReading("fr", 2.7, 20, wall(-1, 0.5))), ON) is None
     # symmetric: no side to tell
-    even = dict(funnel, fr=RoiReading("fr", 2.4, 20, wall(-1, 0.2)))
+    even = dict(funnel, fr=RoiReading("fr", 1.9, 20, wall(-1, 0.2)))
     assert sloped_corner(even, ON) is None
     # diverging walls (an opening-out ahead) are no sharp corner
     wide = view(
@@ -144,3 +146,23 @@ def test_sloped_corner_reads_the_outer_rois_not_an_inner_one_on_the_wall_ahead()
     # an outer ROI whose fit puts its wall on the other side gives no bearing of its own
     across = dict(right_angle, fr=RoiReading("fr", 3.11, 20, wall(1, -0.9)))
     assert sloped_corner(across, ON) is None
+
+
+@pytest.mark.parametrize("yaw", [0.1, 0.2, 0.3, 0.4])
+def test_sloped_corner_never_turns_the_other_way_when_yawed_at_the_closed_side(
+    yaw: float,
+) -> None:
+    # a yaw adds to both bearings alike: yawed right (towards the closed right wall) by
+    # half the slope or more, the right wall's bearing is the larger; the open side's
+    # outer ROI still reads nearer, so the view is not read as a right corner
+    shifted = {
+        n: RoiReading(
+            n,
+            r.value,
+            r.count,
+            None if r.wall is None else wall(r.wall.side, r.wall.bearing + yaw),
+        )
+        for n, r in SHARP_LEFT.items()
+    }
+    assert sloped_corner(shifted, ON) in (None, 1.0)
+    assert sloped_corner(mirror(shifted), ON) in (None, -1.0)
