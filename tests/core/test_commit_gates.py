@@ -7,7 +7,9 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
 from core.test_manoeuvre import (
+    BLIND,
     CORNER,
     CORRIDOR,
     SIDES,
@@ -201,3 +203,24 @@ def test_choose_direction_reverse_min_m_keeps_a_turn_one_side_would_undo() -> No
     both = rd(2.8, 2.9, 2.5, 3.4, 3.3)
     d, rule = choose_direction_rule(15.0, {}, ended, both, None, on, driven=0.02)
     assert d == -1.0 and rule.startswith("open_side/")
+
+
+def test_supervisor_measures_the_metres_since_the_last_turn_for_reverse_min_m() -> None:
+    """The supervisor's side of ``reverse_min_m``: the odometer is kept where a turn
+    ends, and a new turn's direction is chosen with the metres driven since."""
+    commit = {"continue_s": 3.0, "continue_max_rad": 1.0, "reverse_min_m": 0.5}
+    sup = supervisor(commit=commit)
+    drive(sup, [(CORRIDOR, 1.3), (CORNER, 4.55), (BLIND, 1.3)], Body(0.0))
+    assert sup._ended is not None and sup.manoeuvre is None  # the turn ended blind
+    t_end, way, turned = sup._ended
+    assert turned is not None and turned > 1.0  # past continue_max_rad: not carried on
+    assert sup._ended_odo > 0.0 and sup._odo == pytest.approx(sup._ended_odo)  # in place
+    one_side = {**BLIND, "r": RoiReading("r", 1.8, 9, WallFit(a=0.6, b=-1.0))}
+    sup._v = 0.3
+    sup.commit(t_end + 1.0, "turn", one_side, None)
+    assert (sup.approach.direction, sup.approach.rule) == (way, "continue_single_side")
+    # the same view after driving on: the single-side rule's way
+    sup.manoeuvre, sup.approach.since = None, None
+    sup._odo += 1.0
+    sup.commit(t_end + 1.5, "turn", one_side, None)
+    assert sup.approach.direction == -way and sup.approach.rule == "open_side/one_side_fit"
