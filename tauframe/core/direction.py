@@ -12,7 +12,7 @@ from __future__ import annotations
 from tauframe.config.settings import Classify
 from tauframe.core.classify import History, emptied, outer_roi, seen, usable
 from tauframe.core.types import Readings
-from tauframe.core.wallfit import fitted_side, walls
+from tauframe.core.wallfit import MAX_BEARING, fitted_side
 
 
 def along_wall(readings: Readings, cfg: Classify) -> float | None:
@@ -37,11 +37,22 @@ def along_wall(readings: Readings, cfg: Classify) -> float | None:
 def closed(readings: Readings, cfg: Classify, side: float) -> bool:
     """Whether ``side``'s (+1 left, -1 right) outermost ROI has a reading whose plane
     fit puts a wall on that side within ``ALONG_RAD`` of the heading."""
+    bearing = own_wall(readings, cfg, side)
+    return bearing is not None and abs(bearing) < ALONG_RAD
+
+
+def own_wall(readings: Readings, cfg: Classify, side: float) -> float | None:
+    """The vanishing bearing of the wall that ``side``'s outermost ROI, with a reading,
+    fits on its own side and a robot can follow (``wallfit.MAX_BEARING``), or None.
+    The outer ROIs: an inner one at a right-angled corner often fits the wall ahead,
+    at 0.9-1 rad (quick form, posters: three 90 degree corners turned the wrong way on
+    such a fit when ``sloped_corner`` read every ROI)."""
     name = outer_roi(cfg, "left" if side > 0 else "right")
     r = readings.get(name) if name is not None else None
-    if r is None or r.wall is None or usable(readings, r.name) is None:
-        return False
-    return r.wall.side == side and abs(r.wall.bearing) < ALONG_RAD
+    if r is None or r.wall is None or usable(readings, name) is None:
+        return None
+    ok = r.wall.side == side and abs(r.wall.bearing) <= MAX_BEARING
+    return r.wall.bearing if ok else None
 
 
 def nearest(readings: Readings, names: list[str] | None) -> float | None:
@@ -230,30 +241,18 @@ def sloped_corner(readings: Readings, cfg: Classify) -> float | None:
         # the open side reads nearer (``sharp_corner``); a heading yawed towards the
         # closed side by half the slope swaps which bearing is larger, not this
         return None
+
+    def on_sloped(name: str) -> bool:  # the ROI's fit puts its wall on the sloped side
+        wall = readings[name].wall
+        return wall is not None and wall.side == side
+
+    taus = {n: v for n in readings if (v := usable(readings, n)) is not None}
+    reach = max([v for n, v in taus.items() if on_sloped(n) or n == cfg.centre], default=None)
     names = (cfg.right if side > 0 else cfg.left) or []
-    sloped = [v for n, r in readings.items() if r.wall is not None and r.wall.side == side
-              and (v := usable(readings, n)) is not None]  # fmt: skip
-    c = usable(readings, cfg.centre)
-    reach = max([*sloped, *([] if c is None else [c])], default=None)
-    other = [
-        v
-        for n in names
-        if (v := usable(readings, n)) is not None
-        and not ((w := readings[n].wall) is not None and w.side == side)
-    ]
+    other = [taus[n] for n in names if n in taus and not on_sloped(n)]
     if not other or reach is None or max(other) > SLOPE_CLOSED * reach:
         return None
     return side
-
-
-def own_wall(readings: Readings, cfg: Classify, side: float) -> float | None:
-    """The vanishing bearing of the wall that ``side``'s outermost ROI fits on its own
-    side (a followable fit, ``wallfit.walls``), or None. The outer ROIs: an inner one
-    at a right-angled corner often fits the wall ahead, at 0.9-1 rad (quick form,
-    posters: three 90 degree corners turned the wrong way on such a fit)."""
-    name = outer_roi(cfg, "left" if side > 0 else "right")
-    fits = walls(readings, [name]) if name is not None else []
-    return fits[0][0].bearing if fits and fits[0][0].side == side else None
 
 
 def sharp_corner(readings: Readings, cfg: Classify) -> float | None:

@@ -245,12 +245,13 @@ def choose_direction_rule(
         side = along_wall(readings, config.classify)
         if side is not None:
             return side, "along_wall"
-    if ended is not None and t - ended[0] <= c.continue_s:
-        short = c.continue_max_rad is None or ended[2] is None or ended[2] < c.continue_max_rad
-        if short and converging(readings, ended[1]):
-            return -ended[1], "continue_converging"  # carried on, it would turn into the wall ahead
+    last = ended if ended is not None and t - ended[0] <= c.continue_s else None
+    if last is not None:
+        short = c.continue_max_rad is None or last[2] is None or last[2] < c.continue_max_rad
+        if short and converging(readings, last[1]):
+            return -last[1], "continue_converging"  # carried on, it would turn into the wall ahead
         if short:
-            return ended[1], "continue"  # the last turn, stopped short: carry on the same way
+            return last[1], "continue"  # the last turn, stopped short: carry on the same way
     if len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
         # both ended: a T, the setting's, unless the taus clearly show more room on
         # one side (an S's next corner, whose two rises came close together)
@@ -273,22 +274,15 @@ def choose_direction_rule(
                 return sharp, "opened_both/sharp_corner"
         return (1.0 if max(recent, key=lambda k: recent[k]) == "left" else -1.0), "opened"
     d, rule = open_side_rule(readings, config.classify, hist, c.fallback_side, avoid)
-    if (
-        c.reverse_min_m is not None
-        and rule in SINGLE_SIDE
-        and ended is not None
-        and d != ended[1]
-        and t - ended[0] <= c.continue_s
-        and driven is not None
-        and driven < c.reverse_min_m
-    ):
+    little = c.reverse_min_m is not None and driven is not None and driven < c.reverse_min_m
+    if last is not None and little and rule in SINGLE_SIDE and d != last[1]:
         # one side's few features, seen straight after a rotation in place, against
         # the turn the robot is in: at 135 degree corners a turn ended blind 1.0-1.4 rad
         # in, the fallback rotated on, and the first view (one ROI, 6-9 features of the
         # wall ahead) turned it back (quick form: 5 of 5 such reversals the wrong way).
         # It holds when the turn ``avoid``s a near surface too: facing the new leg's
         # outer wall close is such a view, and it is where the reversals were measured
-        return ended[1], "continue_single_side"
+        return last[1], "continue_single_side"
     return d, "open_side/" + rule
 
 
