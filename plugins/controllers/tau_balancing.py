@@ -120,6 +120,13 @@ class TauBalancingConfig(BaseModel):
         description="the largest turn towards a side whose outer ROI (the first pair's)"
         " has no reading, rad/s: a wall with no features is not known to be far; None: off",
     )
+    near_ratio: float | None = Field(
+        None,
+        gt=1.0,
+        description="when the outer pair (the first) reads one side this many times nearer"
+        " than the other, the other pairs may not turn towards it: u is the outer pair's"
+        " alone; None: off",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -196,6 +203,7 @@ class TauBalancing:
     def command(self, readings: Readings, state: ControlState) -> Command:
         c = self.config
         u = pair_sum(self.pairs, readings, c.tau_from == "plane")
+        u = self.outer_near(u, readings)
         cross = self.unpaired(readings)
         if cross is not None:
             u = cross
@@ -206,6 +214,31 @@ class TauBalancing:
         return Command(
             c.v, saturate(self.towards_unseen(u, readings), c.max_u), self.name, state.phase
         )
+
+    def outer_near(self, u: float, readings: Readings) -> float:
+        """``near_ratio``: the outer pair's u alone when it reads one side ``near_ratio``
+        times nearer and the whole sum turns towards that side. Why: the outer ROIs look
+        at the walls beside the robot and the inner ones further on, where a wall ends;
+        approaching a bend's inner corner the inner ROI on that side looks past the
+        corner (``l`` 9-110 s against ``fl`` 1.6 s, 45 degree L, bernoulli), its tau
+        outweighs the outer pair's, and the law turned into the corner it was 0.8 m
+        from. The inner pair keeps its say until the outer ROI, beside the corner, sees
+        the opening too."""
+        ratio = self.config.near_ratio
+        if ratio is None or len(self.pairs) < 2:
+            return u
+        outer = self.pairs[0]
+        plane = self.config.tau_from == "plane"
+        if plane:
+            left, right = level(readings, outer.left, 1.0), level(readings, outer.right, -1.0)
+        else:
+            left, right = usable(readings, outer.left), usable(readings, outer.right)
+        if left is None or right is None:
+            return u
+        own = outer.k * (left - right)
+        if (u > 0.0 and left * ratio < right) or (u < 0.0 and right * ratio < left):
+            return own
+        return u
 
     def towards_unseen(self, u: float, readings: Readings) -> float:
         """``unseen_max_u``: u no larger than that towards a side whose outer ROI reads

@@ -396,6 +396,30 @@ def test_tau_balancing_unseen_max_u_caps_turns_towards_an_unread_outer_roi() -> 
     assert law.command(mirrored, ACT).u == pytest.approx(-0.2)
 
 
+def test_tau_balancing_near_ratio_keeps_the_outer_pair_when_its_side_is_near() -> None:
+    cfg = dict(v=1.0, max_u=1.0, pairs=[{"left": "fl", "right": "fr", "k": 0.1},
+                                      {"left": "l", "right": "r", "k": 0.1}])  # fmt: skip
+    law = TauBalancing(TauBalancingConfig(**cfg, near_ratio=2.0))  # type: ignore[arg-type]
+    plain = TauBalancing(TauBalancingConfig(**cfg))  # type: ignore[arg-type]
+    # L 45 left, bernoulli: fl reads its wall near, l looks past the inner corner
+    corner = {"fl": reading(1.6, "fl"), "l": reading(14.6, "l"),
+              "r": reading(5.6, "r"), "fr": reading(4.2, "fr")}  # fmt: skip
+    assert plain.command(corner, ACT).u == pytest.approx(0.64)
+    assert law.command(corner, ACT).u == pytest.approx(-0.26)
+    mirrored = {"fr": reading(1.6, "fr"), "r": reading(14.6, "r"),
+                "l": reading(5.6, "l"), "fl": reading(4.2, "fl")}  # fmt: skip
+    assert law.command(mirrored, ACT).u == pytest.approx(0.26)
+    # the outer pair not that lopsided, the sum already turning away, or an outer
+    # ROI unread: the law as before
+    for other in (
+        {**corner, "fl": reading(2.2, "fl")},
+        {**corner, "l": reading(3.0, "l")},
+        {k: v for k, v in corner.items() if k != "fr"},
+    ):
+        assert law.command(other, ACT).u == pytest.approx(plain.command(other, ACT).u)
+    assert plain.command({**corner, "l": reading(3.0, "l")}, ACT).u == pytest.approx(-0.52)
+
+
 def test_controllers_are_registered(registry: Registry) -> None:
     names = registry.names("controller")
     for name in ("tau_balancing", "single_wall", "turn", "tau_difference"):
