@@ -120,6 +120,13 @@ class TauBalancingConfig(BaseModel):
         description="the largest turn towards a side whose outer ROI (the first pair's)"
         " has no reading, rad/s: a wall with no features is not known to be far; None: off",
     )
+    unseen_recent_s: float | None = Field(
+        None,
+        gt=0.0,
+        description="unseen_max_u only for a side whose outer ROI has read within this many"
+        " seconds (of the law's decisions): a wall gone bare, not a side that never had"
+        " one; None: every unread side",
+    )
     near_ratio: float | None = Field(
         None,
         gt=1.0,
@@ -166,6 +173,8 @@ class TauBalancing:
     def __init__(self, config: TauBalancingConfig) -> None:
         self.config = config
         self.pairs = config.resolved_pairs()
+        #: when each side's outer ROI last read, for ``unseen_recent_s``
+        self._read_at = {1.0: -math.inf, -1.0: -math.inf}
 
     def rois(self) -> set[str]:
         return {n for p in self.pairs for n in (p.left, p.right)}
@@ -211,9 +220,8 @@ class TauBalancing:
             bearing = heading_error(readings)
             if bearing is not None:
                 u += c.align_k * bearing
-        return Command(
-            c.v, saturate(self.towards_unseen(u, readings), c.max_u), self.name, state.phase
-        )
+        u = self.towards_unseen(u, readings, state.t)
+        return Command(c.v, saturate(u, c.max_u), self.name, state.phase)
 
     def outer_near(self, u: float, readings: Readings) -> float:
         """``near_ratio``: the outer pair's u alone when it reads one side ``near_ratio``
@@ -240,7 +248,7 @@ class TauBalancing:
             return own
         return u
 
-    def towards_unseen(self, u: float, readings: Readings) -> float:
+    def towards_unseen(self, u: float, readings: Readings, t: float = 0.0) -> float:
         """``unseen_max_u``: u no larger than that towards a side whose outer ROI reads
         nothing. Why: the pairs steer towards the side that reads farther, and an inner
         ROI looking past a bare wall reads far; at a 45 degree L on sparse walls the
@@ -250,11 +258,26 @@ class TauBalancing:
         if limit is None:  # the config ensures at least one pair
             return u
         outer = self.pairs[0]
-        if u > limit and usable(readings, outer.left) is None:
+        unread = {
+            1.0: usable(readings, outer.left) is None,
+            -1.0: usable(readings, outer.right) is None,
+        }
+        for side, bare in unread.items():
+            if not bare:
+                self._read_at[side] = t
+        if u > limit and self._bare(unread[1.0], 1.0, t):
             return limit
-        if u < -limit and usable(readings, outer.right) is None:
+        if u < -limit and self._bare(unread[-1.0], -1.0, t):
             return -limit
         return u
+
+    def _bare(self, unread: bool, side: float, t: float) -> bool:
+        """``unseen_recent_s``: a side unread now counts only if it read lately. Why: a
+        single wall's open side never reads, and there the cap held the law's turn away
+        from the one wall (u 1.0 -> 0.2) and lost 5 of the single wall on the right's 72
+        runs; at the 45 degree L, ``fl`` had read its wall 1-5 s before going bare."""
+        recent = self.config.unseen_recent_s
+        return unread and (recent is None or t - self._read_at[side] <= recent)
 
 
 @hookimpl

@@ -396,6 +396,21 @@ def test_tau_balancing_unseen_max_u_caps_turns_towards_an_unread_outer_roi() -> 
     assert law.command(mirrored, ACT).u == pytest.approx(-0.2)
 
 
+def test_tau_balancing_unseen_recent_s_caps_only_a_side_that_read_lately() -> None:
+    cfg = dict(v=1.0, max_u=1.0, pairs=[{"left": "fl", "right": "fr", "k": 0.1},
+                                      {"left": "l", "right": "r", "k": 0.1}])  # fmt: skip
+    law = TauBalancing(TauBalancingConfig(**cfg, unseen_max_u=0.2, unseen_recent_s=5.0))  # type: ignore[arg-type]
+    past = {"l": reading(9.3, "l"), "r": reading(4.5, "r"), "fr": reading(3.1, "fr")}
+    # a single wall's open side: fl never read, so the turn away from the wall stands
+    assert law.command(past, ControlState(t=1.0)).u == pytest.approx(0.48)
+    # fl read at 2 s and bare at 4 s: a wall gone bare, capped
+    law.command({**past, "fl": reading(4.0, "fl")}, ControlState(t=2.0))
+    assert law.command(past, ControlState(t=4.0)).u == pytest.approx(0.2)
+    assert law.command(past, ControlState(t=7.0)).u == pytest.approx(0.2)
+    # 5 s after its last reading the side counts as open again
+    assert law.command(past, ControlState(t=7.5)).u == pytest.approx(0.48)
+
+
 def test_tau_balancing_near_ratio_keeps_the_outer_pair_when_its_side_is_near() -> None:
     cfg = dict(v=1.0, max_u=1.0, pairs=[{"left": "fl", "right": "fr", "k": 0.1},
                                       {"left": "l", "right": "r", "k": 0.1}])  # fmt: skip
