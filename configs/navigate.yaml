@@ -79,6 +79,13 @@
 # open (commit.approach_open_m): a 135 degree corner's wall ahead comes within 2 m
 # only 7 m past its opening, too late for a 1 m turning radius; a turn begun so
 # turns at least 1.2 rad before it may end (approach_open_rad).
+# The balancing law, near a wall's end (2026-12-25): the inner pair may not turn the
+# robot towards a side its outer pair reads 2 times nearer (near_ratio), and no turn
+# faster than 0.2 rad/s towards a side whose outer ROI read within 10 s and reads
+# nothing now (unseen_max_u, unseen_recent_s): at a 45 degree L the inner ROI looked
+# past the inner corner and the law turned into it. Quick form, seeds 0-2, 11 worlds:
+# see docs/robustness.md (the 45 degree L 126 -> 139 of 144, the 90 degree L right
+# 140 -> 136).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
@@ -101,6 +108,9 @@ controllers:
     v: 1.0
     max_u: 1.0
     fallback_ratio: 2.26  # no complete pair: the sides' taus, an inner one scaled to fl/fr
+    near_ratio: 2.0       # the outer pair alone when it reads one side 2x nearer
+    unseen_max_u: 0.2     # towards a side whose outer ROI went bare ...
+    unseen_recent_s: 10.0 # ... within 10 s (a single wall's open side never read)
     pairs:
       - {left: fl, right: fr, k: 0.1}
       - {left: l, right: r, k: 0.1}
