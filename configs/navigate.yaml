@@ -83,9 +83,9 @@
 # robot towards a side its outer pair reads 2 times nearer (near_ratio), and no turn
 # faster than 0.2 rad/s towards a side whose outer ROI read within 10 s and reads
 # nothing now (unseen_max_u, unseen_recent_s): at a 45 degree L the inner ROI looked
-# past the inner corner and the law turned into it. Quick form, seeds 0-2, 11 worlds:
-# see docs/robustness.md (the 45 degree L 126 -> 139 of 144, the 90 degree L right
-# 140 -> 136).
+# past the inner corner and the law turned into it. Quick form, seeds 0-2, 13 worlds:
+# 1498 -> 1520 of 1656 (docs/robustness.md; the 45 degree L 126 -> 139 of 144, the
+# 90 degree L right 140 -> 136, the Ts 280 -> 275).
 # Results, and what still fails: docs/robustness.md.
 version: 1
 seed: 0
