@@ -48,13 +48,18 @@ def pair_sum(pairs: Sequence[Pair], readings: Readings, plane: bool = False) -> 
     plane fit is of its own side's wall (``wallfit.level``)."""
     u = 0.0
     for pair in pairs:
-        if plane:
-            left, right = level(readings, pair.left, 1.0), level(readings, pair.right, -1.0)
-        else:
-            left, right = usable(readings, pair.left), usable(readings, pair.right)
+        left, right = pair_taus(pair, readings, plane)
         if left is not None and right is not None:
             u += pair.k * (left - right)
     return u
+
+
+def pair_taus(pair: Pair, readings: Readings, plane: bool) -> tuple[float | None, float | None]:
+    """A pair's (left, right) taus as the law reads them: ``plane`` levels each by its
+    own side's wall fit, else the ROI's reading."""
+    if plane:
+        return level(readings, pair.left, 1.0), level(readings, pair.right, -1.0)
+    return usable(readings, pair.left), usable(readings, pair.right)
 
 
 def side_tau(
@@ -236,19 +241,14 @@ class TauBalancing:
         if ratio is None or len(self.pairs) < 2:
             return u
         outer = self.pairs[0]
-        plane = self.config.tau_from == "plane"
-        if plane:
-            left, right = level(readings, outer.left, 1.0), level(readings, outer.right, -1.0)
-        else:
-            left, right = usable(readings, outer.left), usable(readings, outer.right)
+        left, right = pair_taus(outer, readings, self.config.tau_from == "plane")
         if left is None or right is None:
             return u
-        own = outer.k * (left - right)
         if (u > 0.0 and left * ratio < right) or (u < 0.0 and right * ratio < left):
-            return own
+            return outer.k * (left - right)
         return u
 
-    def towards_unseen(self, u: float, readings: Readings, t: float = 0.0) -> float:
+    def towards_unseen(self, u: float, readings: Readings, t: float) -> float:
         """``unseen_max_u``: u no larger than that towards a side whose outer ROI reads
         nothing. Why: the pairs steer towards the side that reads farther, and an inner
         ROI looking past a bare wall reads far; at a 45 degree L on sparse walls the
