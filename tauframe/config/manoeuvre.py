@@ -189,6 +189,13 @@ class Commit(Strict):
         " early, a 135 degree"
         " corner's turn saw room ahead after 0.4-0.5 rad, ended, and was turned back",
     )
+    approach_reckon: bool = Field(
+        False,
+        description="an approach whose inner ROIs go bare goes on while the room they last"
+        " read, less the metres driven since, exceeds approach_m (sparse posters leave"
+        " them bare 3 m from the wall ahead: turned there at once, a 3 m wide corner was"
+        " turned 1.6 m early, into the end of its near wall); false: it starts at once",
+    )
     approach_max_s: float = Field(8.0, gt=0.0, description="longest approach before turning")
     match_radius: float | None = Field(
         None,

@@ -156,6 +156,9 @@ class Approach:
         self.direction = 1.0  # the turn's, chosen when it was classified
         self.rule = ""  # the rule that chose it
         self._room = math.inf  # metres ahead when the approach began
+        #: the last room the inner ROIs read in this approach, and the odometer then
+        #: (``commit.approach_reckon``)
+        self._seen: tuple[float, float] | None = None
         self._farther = 0  # decisions in a row that saw clearly more room than that
         #: whether the last start came with ``commit.approach_open_m``'s distance
         #: reached (whatever else also started it: blind, the wall near, the time)
@@ -174,10 +177,12 @@ class Approach:
         speed: float,
         ended: float | None = None,
         past_open_m: float | None = None,
+        odometer: float | None = None,
     ) -> str:
         """One decision: "approach" (drive on), "start" (turn now) or "cancel".
         ``past_open_m``: metres driven since the turn's side was first seen to open
-        (``commit.approach_open_m``).
+        (``commit.approach_open_m``); ``odometer``: metres driven since the start
+        (``commit.approach_reckon``).
         ``env`` is the class, ``speed`` the one the readings were sensed at, ``ended``
         when the last manoeuvre ended: within ``continue_s`` of it the turn is the same
         corner's and starts at once (an approach driven straight on there, yawed
@@ -191,8 +196,10 @@ class Approach:
             return "start"
         room = inner_room(readings, config, speed)
         if self.since is None:
-            self.since, self._farther = t, 0
+            self.since, self._farther, self._seen = t, 0, None
             self._room = room if room is not None else math.inf
+        if room is not None and odometer is not None:
+            self._seen = (room, odometer)
         farther = room is not None and room > APPROACH_FARTHER * self._room
         self._farther = self._farther + 1 if farther else 0
         if self._farther >= c.exit_windows:
@@ -201,6 +208,8 @@ class Approach:
         late = t - self.since >= c.approach_max_s
         limit = c.approach_open_m
         self.past_open = limit is not None and past_open_m is not None and past_open_m >= limit
+        if room is None and c.approach_reckon and self._seen is not None and odometer is not None:
+            room = self._seen[0] - (odometer - self._seen[1])  # dead reckoned from the last
         if env == "blind" or room is None or room <= c.approach_m or late or self.past_open:
             self.since = None
             return "start"

@@ -192,7 +192,9 @@ class Supervisor:
                 ended = None if self._ended is None else self._ended[0]
                 side = "left" if self.approach.direction > 0 else "right"
                 past = self.openings.driven_since(side, t, c.memory_s)
-                step = self.approach.step(t, env, readings, self.config, self._v, ended, past)
+                step = self.approach.step(
+                    t, env, readings, self.config, self._v, ended, past, self._odo
+                )
                 if step == "approach":
                     return "turn"
                 if step == "start":

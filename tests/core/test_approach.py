@@ -153,3 +153,29 @@ def test_a_turn_begun_past_its_opening_turns_on_to_approach_open_rad() -> None:
     # degree corner's at 0.4 rad): it may not end before approach_open_rad
     assert 1.2 <= turned_by(1.2) <= 1.2 + 0.5  # at most two act phases on
     assert turned_by(0.5) < 1.0
+
+
+def test_approach_reckon_goes_on_through_bare_inner_rois_until_the_room_is_driven() -> None:
+    # sparse posters: the inner ROIs go bare metres before the wall ahead; the room
+    # they last read, less the metres driven since, keeps the approach going
+    bare = rd(3.0, None, None, None, 3.4)
+    cfg = config(approach_m=1.5, approach_reckon=True)
+    a = Approach()
+    assert a.step(0.0, "turn", FAR, cfg, 1.0, odometer=10.0) == "approach"  # 2.9 m ahead
+    assert a.step(0.65, "corridor", bare, cfg, 0.5, odometer=10.5) == "approach"  # 2.4 m
+    assert a.step(1.3, "turn", bare, cfg, 0.5, odometer=11.3) == "approach"  # 1.6 m
+    assert a.step(1.95, "turn", bare, cfg, 0.5, odometer=11.45) == "start"  # 1.45 m
+    # a fresh reading replaces the reckoned room
+    b = Approach()
+    assert b.step(0.0, "turn", FAR, cfg, 1.0, odometer=0.0) == "approach"
+    assert b.step(0.65, "turn", FAR_SLOW, cfg, 0.5, odometer=1.0) == "approach"  # 2.9 m
+    assert b.step(1.3, "turn", bare, cfg, 0.5, odometer=2.3) == "approach"  # 1.6 m
+    # never read in this approach, blind, or the setting off: at once, as before
+    assert Approach().step(0.0, "turn", bare, cfg, 1.0, odometer=0.0) == "start"
+    c = Approach()
+    assert c.step(0.0, "turn", FAR, cfg, 1.0, odometer=0.0) == "approach"
+    assert c.step(0.65, "blind", BLIND, cfg, 0.5, odometer=0.3) == "start"
+    d = Approach()
+    off = config(approach_m=1.5)
+    assert d.step(0.0, "turn", FAR, off, 1.0, odometer=0.0) == "approach"
+    assert d.step(0.65, "turn", bare, off, 0.5, odometer=0.3) == "start"
