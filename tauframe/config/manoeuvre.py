@@ -189,6 +189,13 @@ class Commit(Strict):
         " early, a 135 degree"
         " corner's turn saw room ahead after 0.4-0.5 rad, ended, and was turned back",
     )
+    approach_continue: Literal["any", "short"] = Field(
+        "any",
+        description="which last turn, ended within continue_s, makes a new turn start at"
+        " once without an approach: any, or only one that turned less than"
+        " continue_max_rad (short: a corner stopped short; after a completed turn the"
+        " next corner is approached like the first)",
+    )
     approach_reckon: bool = Field(
         False,
         description="an approach whose inner ROIs go bare goes on while the room they last"

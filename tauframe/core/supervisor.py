@@ -26,6 +26,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from tauframe.config.settings import SupervisorConfig
+from tauframe.core.approach import Approach, approach_ended, close, inner_room, near, room_ahead
 from tauframe.core.blind import BlindFallback
 from tauframe.core.classify import (
     History,
@@ -37,17 +38,12 @@ from tauframe.core.classify import (
 from tauframe.core.clock import SenseActClock
 from tauframe.core.governor import speed_cap
 from tauframe.core.manoeuvre import (
-    Approach,
     HeadingTracker,
     Manoeuvre,
     YawResponse,
     bend,
     choose_direction_rule,
-    close,
     fitted_target,
-    inner_room,
-    near,
-    room_ahead,
 )
 from tauframe.core.openings import Openings
 from tauframe.core.stages import Controller
@@ -189,7 +185,7 @@ class Supervisor:
                     self.approach.direction, self.approach.rule = choose_direction_rule(
                         t, o, e, readings, hist, self.config, avoid=avoid, driven=driven
                     )
-                ended = None if self._ended is None else self._ended[0]
+                ended = approach_ended(self._ended, c)
                 side = "left" if self.approach.direction > 0 else "right"
                 past = self.openings.driven_since(side, t, c.memory_s)
                 step = self.approach.step(

@@ -8,8 +8,8 @@ from typing import Any
 
 from core.test_manoeuvre import BLIND, CORRIDOR, SIDES, Body, drive, rd, supervisor
 
-from tauframe.config.settings import SupervisorConfig
-from tauframe.core.manoeuvre import Approach
+from tauframe.config.settings import Commit, SupervisorConfig
+from tauframe.core.approach import Approach, approach_ended
 from tauframe.core.supervisor import Decision
 
 # the wall ahead 3.5 s away at 1 m/s (a turn), the right side a little farther
@@ -179,3 +179,19 @@ def test_approach_reckon_goes_on_through_bare_inner_rois_until_the_room_is_drive
     off = config(approach_m=1.5)
     assert d.step(0.0, "turn", FAR, off, 1.0, odometer=0.0) == "approach"
     assert d.step(0.65, "turn", bare, off, 0.5, odometer=0.3) == "start"
+
+
+def test_approach_ended_after_a_completed_turn_does_not_skip_the_approach() -> None:
+    # commit.approach_continue: short — only a turn stopped short of continue_max_rad
+    # makes the next one start at once; after a completed one the corner is new
+    short = Commit(continue_max_rad=1.0, approach_continue="short")
+    assert approach_ended((8.0, 1.0, 1.9), short) is None  # turned 1.9 rad: done
+    assert approach_ended((8.0, 1.0, 0.6), short) == 8.0  # stopped short: carried on
+    assert approach_ended((8.0, 1.0, None), short) == 8.0  # no measured turn
+    assert approach_ended((8.0, 1.0, 1.9), Commit(continue_max_rad=1.0)) == 8.0  # any
+    assert approach_ended(None, short) is None
+    cfg = config(approach_m=1.5, continue_s=3.0, continue_max_rad=1.0, approach_continue="short")
+    ended = approach_ended((8.0, 1.0, 1.9), cfg.commit)
+    assert Approach().step(10.0, "turn", FAR, cfg, 1.0, ended=ended) == "approach"
+    ended = approach_ended((8.0, 1.0, 0.6), cfg.commit)
+    assert Approach().step(10.0, "turn", FAR, cfg, 1.0, ended=ended) == "start"

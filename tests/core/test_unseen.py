@@ -10,9 +10,10 @@ from core.test_manoeuvre import CORRIDOR, SIDES, rd, supervisor
 from pydantic import ValidationError
 
 from tauframe.config.settings import Classify, SupervisorConfig
+from tauframe.core.approach import near, room_ahead
 from tauframe.core.classify import average_readings
 from tauframe.core.direction import open_side
-from tauframe.core.manoeuvre import Manoeuvre, near, room_ahead
+from tauframe.core.manoeuvre import Manoeuvre
 from tauframe.core.types import Command
 
 
