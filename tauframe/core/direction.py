@@ -98,7 +98,7 @@ def open_side_rule(
     In order: a sharp corner's shape (``sharp_corner``); one outer ROI empty and the
     other looking through an opening (``through_opening``); with ``slope_rad``, a
     sharp corner's shape in the walls' plane fits (``sloped_corner``), unless the turn
-    ``avoid``s a near surface (``manoeuvre.close``: the robot yawed at a wall, whose
+    ``avoid``s a near surface (``approach.close``: the robot yawed at a wall, whose
     near part's fit is the slope; at the suite's off-centre starts it turned into
     it); the outermost mirrored
     pair that both have a reading, if they differ by ``OUTER_MARGIN`` of their sum;
