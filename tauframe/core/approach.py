@@ -34,7 +34,8 @@ class Approach:
     open side's ROIs look into the opening and see little, it went the wrong way more
     often (seed 6104, every world kind: 17 runs lost, 9 of them with a wrong-way
     turn). Blind, or with no reading on the inner ROIs, the turn starts at once, as
-    without the setting; ``exit_windows`` decisions in a row that see
+    without the setting (with ``commit.approach_reckon`` a bare reading goes on by the
+    room last read less the metres driven since); ``exit_windows`` decisions in a row that see
     ``APPROACH_FARTHER`` times the room ahead there was when it began cancel the
     approach (a false turn). With ``commit.approach_open_m`` it also ends once the
     robot has driven that far since the turn's side was first seen to open
@@ -154,10 +155,14 @@ def approach_ended(ended: tuple[float, float, float | None] | None, c: Commit) -
     completed turn the next corner is a new one; a U's second corner, classified
     2.4 s after the first turn's end, was turned at once 1.2 m before its inner
     corner and hit it. ``ended``: (when, direction, measured turn or None)."""
-    if ended is None:
+    if ended is None or (c.approach_continue == "short" and not stopped_short(ended[2], c)):
         return None
-    t, _, turned = ended
-    limit = c.continue_max_rad if c.approach_continue == "short" else None
-    if limit is not None and turned is not None and turned >= limit:
-        return None
-    return t
+    return ended[0]
+
+
+def stopped_short(turned: float | None, c: Commit) -> bool:
+    """A last turn that got less than ``commit.continue_max_rad`` (or unmeasured, or
+    no limit set): a corner taken in two goes, whose next turn carries on, both for
+    the direction (``choose_direction_rule``) and, with ``approach_continue: short``,
+    for the approach."""
+    return c.continue_max_rad is None or turned is None or turned < c.continue_max_rad

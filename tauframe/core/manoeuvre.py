@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.approach import inner_room
+from tauframe.core.approach import inner_room, stopped_short
 from tauframe.core.classify import History
 from tauframe.core.direction import along_wall, open_side_rule, pair_sums, sharp_corner
 from tauframe.core.types import Command, Motion, Readings
@@ -166,7 +166,7 @@ def choose_direction_rule(
             return side, "along_wall"
     last = ended if ended is not None and t - ended[0] <= c.continue_s else None
     if last is not None:
-        short = c.continue_max_rad is None or last[2] is None or last[2] < c.continue_max_rad
+        short = stopped_short(last[2], c)
         if short and converging(readings, last[1]):
             return -last[1], "continue_converging"  # carried on, it would turn into the wall ahead
         if short:
