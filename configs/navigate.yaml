@@ -25,7 +25,8 @@
 # other side's outer ROI is seen along a wall (commit.confirm_rise_s), a completed
 # turn is not carried into the next corner (commit.continue_max_rad) but is not undone
 # by one side's view straight after a rotation in place (commit.reverse_min_m), a T read by the
-# memory gives way to clearly more room on one side (commit.free_margin), a manoeuvre
+# memory gives way to clearly more room on one side (commit.free_margin; with a branch
+# asked, read with the taus levelled for the heading's yaw: commit.free_level), a manoeuvre
 # ends only after two "corridor again" windows (commit.exit_windows) and turns at no
 # more than 0.3 m/s (commit.speed: the skid-steer body barely turns at 1 m/s), a
 # one-sided class needs three windows in a row (classify.wall_windows) and the
@@ -128,7 +129,7 @@ supervisor:
            rise_max_turn_rad: 0.1, confirm_rise_s: 2.0, continue_max_rad: 1.0, exit_windows: 2, exit_free_m: 1.5, near_m: 0.8,
            speed: 0.3, memory_s: 10.0, forget_open_s: 1.0, exit_on: room,
            free_margin: 0.09, approach_m: 2.0, approach_speed: 0.5, approach_open_m: 5.0, fit_target: true,
-           along_wall: true, reverse_min_m: 0.5}
+           along_wall: true, reverse_min_m: 0.5, free_level: true}
   blind: {action: recover, speed: 0.3, clearance_m: 1.0, max_turn_rad: 2.7}
   headway_s: 2.0     # no faster than reaches the nearest point seen in 2 s
   unseen_speed: 0.5  # no faster while a side has no reading, or before the first decision

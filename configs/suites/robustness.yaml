@@ -10,8 +10,9 @@
 #   tauframe sweep configs/suites/robustness.yaml --set seeds=3 --workers 2   # the quick form:
 #       1656 runs, 1.5-2.5 hours on 2 cores; 89.8 % on 2026-12-24, 88.7 % of the
 #       1385 runs reached on 2026-12-25, about 90.5 % with the Ts and the changes since
-#       counted on the runs they alter; at the current navigate.yaml 1520/1656 =
-#       91.8 % (2026-12-25 noon, the Ts swept apart; docs/robustness.md)
+#       counted on the runs they alter; 1520/1656 = 91.8 % at the navigate.yaml of
+#       2026-12-25 noon (the Ts swept apart), 1523/1656 = 92.0 % with
+#       commit.free_level measured on the Ts (docs/robustness.md)
 #
 # Seeds 2000-2019 were never used while tuning (11-15 were; 1000-1009 measured the
 # table in docs/robustness.md). The T branch is chosen by supervisor.commit.prefer,

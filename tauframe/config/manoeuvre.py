@@ -132,6 +132,12 @@ class Commit(Strict):
         description="when the memory reads a T, mirrored taus differing by this fraction"
         " of their sum choose the side with more room instead of prefer",
     )
+    free_level: bool = Field(
+        False,
+        description="with prefer set, free_margin reads the mirrored taus levelled for the"
+        " heading's yaw from the wall ahead (its plane fits): a T met yawed reads farther"
+        " on the side it is yawed towards, and that overruled the branch asked",
+    )
     exit_windows: int = Field(
         1, ge=1, description="consecutive decisions not 'turn' (after the heading) that end it"
     )

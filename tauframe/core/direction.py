@@ -9,6 +9,8 @@ the direction").
 
 from __future__ import annotations
 
+import math
+
 from tauframe.config.settings import Classify
 from tauframe.core.classify import History, emptied, outer_roi, seen, usable
 from tauframe.core.types import Readings
@@ -303,6 +305,36 @@ def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
         if lv is not None and rv is not None:
             score, total = score + lv - rv, total + lv + rv
     return score, total
+
+
+def levelled_pair_sums(readings: Readings, cfg: Classify, psi: float) -> tuple[float, float]:
+    """:func:`pair_sums` with each tau levelled for a heading yawed ``psi`` from the wall
+    ahead's normal (``wallfit.yaw_to_wall_ahead``): times ``cos psi + xn sin psi``, where
+    xn is the normalised image x of the ROI's fitted features (its mirror's, negated,
+    when it has no fit), so that a wall square to the corridor reads alike on both
+    sides whatever the yaw, and only room beyond it (a new leg seen through an opening)
+    makes a side read farther. A pair with no fit on either side is left out."""
+    score = total = 0.0
+    c, s = math.cos(psi), math.sin(psi)
+    for ln, rn in zip(cfg.left or [], cfg.right or [], strict=False):
+        lv, rv = usable(readings, ln), usable(readings, rn)
+        if lv is None or rv is None:
+            continue
+        xl, xr = fit_x(readings, ln), fit_x(readings, rn)
+        if xl is None and xr is None:
+            continue
+        xl = -xr if xl is None else xl  # type: ignore[operator]
+        xr = -xl if xr is None else xr
+        lv, rv = lv * (c + xl * s), rv * (c + xr * s)
+        score, total = score + lv - rv, total + lv + rv
+    return score, total
+
+
+def fit_x(readings: Readings, name: str) -> float | None:
+    """The median normalised image x of ``name``'s fitted features, or None."""
+    r = readings.get(name)
+    x = r.wall.x if r is not None and r.wall is not None else math.nan
+    return None if math.isnan(x) else x
 
 
 #: along_wall: an outer ROI's fitted wall within this of the heading runs along the path

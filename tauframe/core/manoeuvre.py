@@ -20,9 +20,15 @@ from typing import Any
 from tauframe.config.settings import SupervisorConfig
 from tauframe.core.approach import inner_room, stopped_short
 from tauframe.core.classify import History
-from tauframe.core.direction import along_wall, open_side_rule, pair_sums, sharp_corner
+from tauframe.core.direction import (
+    along_wall,
+    levelled_pair_sums,
+    open_side_rule,
+    pair_sums,
+    sharp_corner,
+)
 from tauframe.core.types import Command, Motion, Readings
-from tauframe.core.wallfit import crossing, wall_bearing
+from tauframe.core.wallfit import crossing, wall_bearing, yaw_to_wall_ahead
 
 
 def wrap(a: float) -> float:
@@ -174,7 +180,7 @@ def choose_direction_rule(
     if len(recent) == 2 and abs(recent["left"] - recent["right"]) <= c.tie_s:
         # both ended: a T, the setting's, unless the taus clearly show more room on
         # one side (an S's next corner, whose two rises came close together)
-        score = free_score(readings, config)
+        score = free_score(readings, config, level=c.free_level and c.prefer is not None)
         if c.free_margin is not None and abs(score) >= c.free_margin:
             return (1.0 if score > 0 else -1.0), "tie_free_margin"
         if c.prefer is None:
@@ -256,11 +262,30 @@ def fitted_target(readings: Readings, direction: float) -> float | None:
 MIN_TARGET_RAD = 0.1
 
 
-def free_score(readings: Readings, config: SupervisorConfig) -> float:
+def free_score(readings: Readings, config: SupervisorConfig, level: bool = False) -> float:
     """sum(left - right) / sum(left + right) over the mirrored pairs that both have a
-    tau: positive, more room on the left. 0 without such a pair."""
+    tau: positive, more room on the left. 0 without such a pair. With ``level``
+    (``commit.free_level``, a T's branch asked), the taus levelled for the yaw from the
+    wall ahead where its fits show one (``levelled_pair_sums``). Why only then: at an
+    L, S, U or Z corner the yaw towards the opening is itself a cue (the balancing
+    law turns towards a side as its wall ends): in the quick form's S, U, Z and right
+    L (seeds 0-2) the unlevelled score chose 59 of the 60 ties judged at a corner the
+    corner's way; levelled, 38 of the 59 fell under free_margin and 7 turned round. At
+    the Ts the score was the off-centre starts' yaw (0.14-0.40 rad): it chose the
+    branch not asked in 26 of 28, and levelled, all 28 fell under free_margin."""
     score, total = pair_sums(readings, config.classify)
-    return score / total if total > 0.0 else 0.0
+    raw = score / total if total > 0.0 else 0.0
+    psi = yaw_to_wall_ahead(readings) if level else None
+    if psi is None:
+        return raw
+    score, total = levelled_pair_sums(readings, config.classify, psi)
+    levelled = score / total if total > 0.0 else 0.0
+    # levelling may only take away: one ROI's noisy fit across the way gave a yaw of
+    # 0.21-0.52 rad where the robot was yawed 0.03-0.09, and the levelled score
+    # chose a branch the raw one did not (realistic walls, 2 of 288 T runs)
+    if levelled * raw <= 0.0:
+        return 0.0
+    return raw if abs(raw) < abs(levelled) else levelled
 
 
 def bend(

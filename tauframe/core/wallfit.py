@@ -257,3 +257,31 @@ def crossing_time(readings: Readings) -> float | None:
         and abs(r.wall.bearing) >= ACROSS_RAD
     )
     return times[1] if len(times) >= 2 else None
+
+
+def yaw_to_wall_ahead(readings: Readings) -> float | None:
+    """The heading's yaw (rad, left positive) from the normal of the wall straight
+    ahead, read from the plane fits that put a wall across the way (vanishing more than
+    ``MAX_BEARING`` from the heading): the count-weighted median of
+    ``sign(bearing) * pi/2 - bearing``; None without such a fit.
+
+    Why: a wall square to the corridor, met with the heading yawed by psi, has
+    1/tau = (cos psi + xn sin psi) / D, so its fit vanishes at pi/2 - psi; the wall ahead
+    of a T or a corner then reads farther on the side the robot is yawed towards, and
+    the mirrored taus say "more room there" about the yaw, not the room. At the quick
+    form's T junctions (seeds 0-2) the fits gave the simulated yaw within 0.05 rad in
+    most of 29 decisions (-0.26 for -0.24, -0.30 for -0.29; the worst -0.53 for -0.19)."""
+    fits = [
+        (math.copysign(math.pi / 2.0, r.wall.bearing) - r.wall.bearing, r.count)
+        for r in readings.values()
+        if r.wall is not None and r.value is not None and abs(r.wall.bearing) > MAX_BEARING
+    ]
+    if not fits:
+        return None
+    fits.sort()
+    half, acc = sum(n for _, n in fits) / 2.0, 0
+    for psi, n in fits:
+        acc += n
+        if acc >= half:
+            return psi
+    return fits[-1][0]
