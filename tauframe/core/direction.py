@@ -321,10 +321,12 @@ def levelled_pair_sums(readings: Readings, cfg: Classify, psi: float) -> tuple[f
         if lv is None or rv is None:
             continue
         xl, xr = fit_x(readings, ln), fit_x(readings, rn)
-        if xl is None and xr is None:
-            continue
-        xl = -xr if xl is None else xl  # type: ignore[operator]
-        xr = -xl if xr is None else xr
+        if xl is None:
+            if xr is None:
+                continue
+            xl = -xr
+        if xr is None:
+            xr = -xl
         lv, rv = lv * (c + xl * s), rv * (c + xr * s)
         score, total = score + lv - rv, total + lv + rv
     return score, total

@@ -272,7 +272,7 @@ def free_score(readings: Readings, config: SupervisorConfig, level: bool = False
     L (seeds 0-2) the unlevelled score chose 59 of the 60 ties judged at a corner the
     corner's way; levelled, 38 of the 59 fell under free_margin and 7 turned round. At
     the Ts the score was the off-centre starts' yaw (0.14-0.40 rad): it chose the
-    branch not asked in 26 of 28, and levelled, all 28 fell under free_margin."""
+    branch not asked in 26 of 28, and levelled, no T tie passed free_margin."""
     score, total = pair_sums(readings, config.classify)
     raw = score / total if total > 0.0 else 0.0
     psi = yaw_to_wall_ahead(readings) if level else None
