@@ -333,7 +333,8 @@ def levelled_pair_sums(readings: Readings, cfg: Classify, psi: float) -> tuple[f
 
 
 def fit_x(readings: Readings, name: str) -> float | None:
-    """The median normalised image x of ``name``'s fitted features, or None."""
+    """The median normalised image x of ``name``'s fitted features, or None: where the
+    ROI's tau was read, which the levelling needs (the ROI layout is not known here)."""
     r = readings.get(name)
     x = r.wall.x if r is not None and r.wall is not None else math.nan
     return None if math.isnan(x) else x

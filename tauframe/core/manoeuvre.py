@@ -282,7 +282,10 @@ def free_score(readings: Readings, config: SupervisorConfig, level: bool = False
     levelled = score / total if total > 0.0 else 0.0
     # levelling may only take away: one ROI's noisy fit across the way gave a yaw of
     # 0.21-0.52 rad where the robot was yawed 0.03-0.09, and the levelled score
-    # chose a branch the raw one did not (realistic walls, 2 of 288 T runs)
+    # chose a branch the raw one did not (realistic walls, 2 of 288 T runs). No pair
+    # that could be levelled (no fitted x: a log older than wall_x) is 0 too: the
+    # heading is known to be yawed at a wall ahead, so the raw score is no evidence
+    # of room and the branch asked stands
     if levelled * raw <= 0.0:
         return 0.0
     return raw if abs(raw) < abs(levelled) else levelled

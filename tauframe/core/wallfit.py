@@ -269,13 +269,16 @@ def yaw_to_wall_ahead(readings: Readings) -> float | None:
     1/tau = (cos psi + xn sin psi) / D, so its fit vanishes at pi/2 - psi; the wall ahead
     of a T or a corner then reads farther on the side the robot is yawed towards, and
     the mirrored taus say "more room there" about the yaw, not the room. At the quick
-    form's T junctions (seeds 0-2, T left's 29 free-margin ties) the fits gave the
-    simulated yaw within 0.05 rad at 20 and within 0.1 at 24 (median 0.02; the worst
-    -0.53 for -0.19)."""
+    form's T junctions (seeds 0-2, T left's 28 free-margin ties at the junction) the
+    fits gave the simulated yaw within 0.05 rad at 20 and within 0.1 at 23 (median
+    0.02; the worst -0.53 for -0.19)."""
     fits = [
         (math.copysign(math.pi / 2.0, r.wall.bearing) - r.wall.bearing, r.count)
         for r in readings.values()
-        if r.wall is not None and r.value is not None and abs(r.wall.bearing) > MAX_BEARING
+        if r.wall is not None
+        and r.value is not None
+        and r.wall.a > 0.0  # a wall ahead: its 1/tau straight ahead is positive
+        and abs(r.wall.bearing) > MAX_BEARING
     ]
     if not fits:
         return None

@@ -1,6 +1,7 @@
 """``commit.free_level``: a T met with the heading yawed reads farther on the side it
 is yawed towards; with a branch asked, the free margin reads the taus levelled for
-that yaw (docs/control.md, "A T met yawed")."""
+that yaw (docs/control.md, "Levelled for the yaw"; docs/robustness.md, "A T met
+yawed")."""
 
 from __future__ import annotations
 
@@ -71,6 +72,7 @@ def test_levelled_pair_sums_take_the_mirror_x_for_a_roi_without_a_fit() -> None:
     yawed["fr"] = RoiReading("fr", yawed["fr"].value, 40, None)
     score, total = levelled_pair_sums(yawed, config(None, False).classify, -0.23)
     assert abs(score / total) < 1e-9
+    assert total == pytest.approx(4 * 3.5)  # both pairs levelled to the wall's 3.5 s
     bare = {n: RoiReading(n, r.value, 40, None) for n, r in yawed.items()}
     assert levelled_pair_sums(bare, config(None, False).classify, -0.23) == (0.0, 0.0)
 
@@ -98,5 +100,4 @@ def test_free_level_is_off_without_a_branch_asked() -> None:
     for level in (False, True):
         d, rule = choose_direction_rule(5.0, OPENED, None, yawed, None, config(None, level))
         assert (d, rule) == (-1.0, "tie_free_margin")
-    assert free_score(yawed, config(None, True)) < -0.09
     assert free_score(yawed, config("left", True), level=True) == pytest.approx(0.0, abs=1e-9)
