@@ -170,16 +170,23 @@ def wall_bearing(readings: Readings, side: float | None) -> float | None:
     """The vanishing bearing (rad, left positive) of the wall on ``side``: the
     count-weighted median over the ROIs whose fit puts their wall there (``None``:
     over every fit, whichever side it puts its wall on)."""
-    fits = [(f.bearing, n) for f, n in walls(readings) if side is None or f.side == side]
-    if not fits:
+    return weighted_median(
+        [(f.bearing, n) for f, n in walls(readings) if side is None or f.side == side]
+    )
+
+
+def weighted_median(values: list[tuple[float, int]]) -> float | None:
+    """The count-weighted median of (value, count) pairs, or None without any: one
+    ROI's fit of a few features must not outvote a neighbour's of many."""
+    if not values:
         return None
-    fits.sort()
-    half, acc = sum(n for _, n in fits) / 2.0, 0
-    for bearing, n in fits:
+    values = sorted(values)
+    half, acc = sum(n for _, n in values) / 2.0, 0
+    for value, n in values:
         acc += n
         if acc >= half:
-            return bearing
-    return fits[-1][0]
+            return value
+    return values[-1][0]
 
 
 def one_wall(readings: Readings, cfg: Classify) -> float | None:
@@ -272,20 +279,13 @@ def yaw_to_wall_ahead(readings: Readings) -> float | None:
     form's T junctions (seeds 0-2, T left's 28 free-margin ties at the junction) the
     fits gave the simulated yaw within 0.05 rad at 20 and within 0.1 at 23 (median
     0.02; the worst -0.53 for -0.19)."""
-    fits = [
-        (math.copysign(math.pi / 2.0, r.wall.bearing) - r.wall.bearing, r.count)
-        for r in readings.values()
-        if r.wall is not None
-        and r.value is not None
-        and r.wall.a > 0.0  # a wall ahead: its 1/tau straight ahead is positive
-        and abs(r.wall.bearing) > MAX_BEARING
-    ]
-    if not fits:
-        return None
-    fits.sort()
-    half, acc = sum(n for _, n in fits) / 2.0, 0
-    for psi, n in fits:
-        acc += n
-        if acc >= half:
-            return psi
-    return fits[-1][0]
+    return weighted_median(
+        [
+            (math.copysign(math.pi / 2.0, r.wall.bearing) - r.wall.bearing, r.count)
+            for r in readings.values()
+            if r.wall is not None
+            and r.value is not None
+            and r.wall.a > 0.0  # a wall ahead: its 1/tau straight ahead is positive
+            and abs(r.wall.bearing) > MAX_BEARING
+        ]
+    )
