@@ -278,7 +278,9 @@ def yaw_to_wall_ahead(readings: Readings) -> float | None:
     the mirrored taus say "more room there" about the yaw, not the room. At the quick
     form's T junctions (seeds 0-2, T left's 28 free-margin ties at the junction) the
     fits gave the simulated yaw within 0.05 rad at 20 and within 0.1 at 23 (median
-    0.02; the worst -0.53 for -0.19)."""
+    0.02; the worst -0.53 for -0.19). A heading yawed more than pi/2 - MAX_BEARING
+    (0.57 rad) puts the wall ahead within MAX_BEARING, where it cannot be told from an
+    oblique wall, and gives None (held-out seed 8: one T tie at -0.58 rad)."""
     return weighted_median(
         [
             (math.copysign(math.pi / 2.0, r.wall.bearing) - r.wall.bearing, r.count)
