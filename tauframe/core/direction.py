@@ -296,38 +296,30 @@ def sharp_corner(readings: Readings, cfg: Classify) -> float | None:
     return (1.0 if left_near else -1.0) if ahead else None
 
 
-def pair_sums(readings: Readings, cfg: Classify) -> tuple[float, float]:
+def pair_sums(readings: Readings, cfg: Classify, psi: float | None = None) -> tuple[float, float]:
     """sum(left - right) and sum(left + right) over the mirrored pairs that both have a
-    tau: the first positive, more room on the left."""
+    tau: the first positive, more room on the left. With ``psi``, each tau is levelled
+    for a heading yawed ``psi`` from the wall ahead's normal
+    (``wallfit.yaw_to_wall_ahead``): times ``cos psi + xn sin psi``, xn the normalised
+    image x of the ROI's fitted features (its mirror's, negated, when it has no fit),
+    so that a wall square to the corridor reads alike on both sides whatever the yaw
+    and only room beyond it (a new leg seen through an opening) makes a side read
+    farther; a pair with no fit on either side is then left out."""
     score = total = 0.0
-    for ln, rn in zip(cfg.left or [], cfg.right or [], strict=False):
-        lv, rv = usable(readings, ln), usable(readings, rn)
-        if lv is not None and rv is not None:
-            score, total = score + lv - rv, total + lv + rv
-    return score, total
-
-
-def levelled_pair_sums(readings: Readings, cfg: Classify, psi: float) -> tuple[float, float]:
-    """:func:`pair_sums` with each tau levelled for a heading yawed ``psi`` from the wall
-    ahead's normal (``wallfit.yaw_to_wall_ahead``): times ``cos psi + xn sin psi``, where
-    xn is the normalised image x of the ROI's fitted features (its mirror's, negated,
-    when it has no fit), so that a wall square to the corridor reads alike on both
-    sides whatever the yaw, and only room beyond it (a new leg seen through an opening)
-    makes a side read farther. A pair with no fit on either side is left out."""
-    score = total = 0.0
-    c, s = math.cos(psi), math.sin(psi)
     for ln, rn in zip(cfg.left or [], cfg.right or [], strict=False):
         lv, rv = usable(readings, ln), usable(readings, rn)
         if lv is None or rv is None:
             continue
-        xl, xr = fit_x(readings, ln), fit_x(readings, rn)
-        if xl is None:
+        if psi is not None:
+            xl, xr = fit_x(readings, ln), fit_x(readings, rn)
+            if xl is None:
+                if xr is None:
+                    continue
+                xl = -xr
             if xr is None:
-                continue
-            xl = -xr
-        if xr is None:
-            xr = -xl
-        lv, rv = lv * (c + xl * s), rv * (c + xr * s)
+                xr = -xl
+            lv *= math.cos(psi) + xl * math.sin(psi)
+            rv *= math.cos(psi) + xr * math.sin(psi)
         score, total = score + lv - rv, total + lv + rv
     return score, total
 

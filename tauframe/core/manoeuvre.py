@@ -22,7 +22,6 @@ from tauframe.core.approach import inner_room, stopped_short
 from tauframe.core.classify import History
 from tauframe.core.direction import (
     along_wall,
-    levelled_pair_sums,
     open_side_rule,
     pair_sums,
     sharp_corner,
@@ -266,11 +265,11 @@ def free_score(readings: Readings, config: SupervisorConfig, level: bool = False
     """sum(left - right) / sum(left + right) over the mirrored pairs that both have a
     tau: positive, more room on the left. 0 without such a pair. With ``level``
     (``commit.free_level``, a T's branch asked), the taus levelled for the yaw from the
-    wall ahead where its fits show one (``levelled_pair_sums``). Why only then: at an
+    wall ahead where its fits show one (``pair_sums`` with ``psi``). Why only then: at an
     L, S, U or Z corner the yaw towards the opening is itself a cue (the balancing
     law turns towards a side as its wall ends): in the quick form's S, U, Z and right
     L (seeds 0-2) the unlevelled score chose 59 of the 60 ties judged at a corner the
-    corner's way; levelled, 38 of the 59 fell under free_margin and 7 turned round. At
+    corner's way; levelled (with the bound below), 47 of the 59 fell under free_margin. At
     the Ts the score was the off-centre starts' yaw (0.14-0.40 rad): it chose the
     branch not asked in 26 of 28, and levelled, no T tie passed free_margin."""
     score, total = pair_sums(readings, config.classify)
@@ -278,7 +277,7 @@ def free_score(readings: Readings, config: SupervisorConfig, level: bool = False
     psi = yaw_to_wall_ahead(readings) if level else None
     if psi is None:
         return raw
-    score, total = levelled_pair_sums(readings, config.classify, psi)
+    score, total = pair_sums(readings, config.classify, psi)
     levelled = score / total if total > 0.0 else 0.0
     # levelling may only take away: one ROI's noisy fit across the way gave a yaw of
     # 0.21-0.52 rad where the robot was yawed 0.03-0.09, and the levelled score

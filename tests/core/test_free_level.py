@@ -10,7 +10,7 @@ import math
 import pytest
 
 from tauframe.config.settings import SupervisorConfig
-from tauframe.core.direction import levelled_pair_sums, pair_sums
+from tauframe.core.direction import pair_sums
 from tauframe.core.manoeuvre import choose_direction_rule, free_score
 from tauframe.core.types import RoiReading, WallFit
 from tauframe.core.wallfit import yaw_to_wall_ahead
@@ -55,26 +55,26 @@ def test_yaw_to_wall_ahead_needs_a_fit_across_the_way() -> None:
     assert yaw_to_wall_ahead({n: RoiReading(n, 4.0, 40) for n in XN}) is None
 
 
-def test_levelled_pair_sums_cancel_the_yaw_and_keep_the_room() -> None:
+def test_pair_sums_levelled_cancel_the_yaw_and_keep_the_room() -> None:
     yawed = wall_ahead(-0.23)
     score, total = pair_sums(yawed, config(None, False).classify)
     assert score / total < -0.09  # raw: "more room on the right", the yaw's doing
-    score, total = levelled_pair_sums(yawed, config(None, False).classify, -0.23)
+    score, total = pair_sums(yawed, config(None, False).classify, -0.23)
     assert abs(score / total) < 1e-9
     # a new leg seen through the right outer ROI stays clearly farther, levelled
     opening = wall_ahead(-0.23, beyond={"fr": 9.0})
-    score, total = levelled_pair_sums(opening, config(None, False).classify, -0.23)
+    score, total = pair_sums(opening, config(None, False).classify, -0.23)
     assert score / total < -0.09
 
 
-def test_levelled_pair_sums_take_the_mirror_x_for_a_roi_without_a_fit() -> None:
+def test_pair_sums_levelled_take_the_mirror_x_for_a_roi_without_a_fit() -> None:
     yawed = wall_ahead(-0.23)
     yawed["fr"] = RoiReading("fr", yawed["fr"].value, 40, None)
-    score, total = levelled_pair_sums(yawed, config(None, False).classify, -0.23)
+    score, total = pair_sums(yawed, config(None, False).classify, -0.23)
     assert abs(score / total) < 1e-9
     assert total == pytest.approx(4 * 3.5)  # both pairs levelled to the wall's 3.5 s
     bare = {n: RoiReading(n, r.value, 40, None) for n, r in yawed.items()}
-    assert levelled_pair_sums(bare, config(None, False).classify, -0.23) == (0.0, 0.0)
+    assert pair_sums(bare, config(None, False).classify, -0.23) == (0.0, 0.0)
 
 
 def test_a_t_met_yawed_keeps_the_branch_asked_with_free_level() -> None:

@@ -15,7 +15,7 @@ import pytest
 from tauframe.config.loader import read_yaml
 from tauframe.config.model import validate
 from tauframe.config.overrides import apply_overrides
-from tauframe.core.direction import levelled_pair_sums
+from tauframe.core.direction import pair_sums
 from tauframe.core.manoeuvre import free_score
 from tauframe.core.pipeline import Pipeline
 from tauframe.core.types import Command
@@ -49,7 +49,7 @@ def test_sim_free_level_cancels_the_yaw_at_a_t(
     errors: list[float] = []
     raw: list[float] = []
     levelled: list[float] = []
-    unbounded: list[float] = []  # levelled_pair_sums alone, without the bound
+    unbounded: list[float] = []  # pair_sums levelled alone, without the bound
     with pipeline.platform as platform:
         for frame in platform.frames():
             assert frame.truth is not None and frame.truth.yaw is not None
@@ -59,7 +59,7 @@ def test_sim_free_level_cancels_the_yaw_at_a_t(
                 errors.append(abs(psi - frame.truth.yaw))
                 raw.append(free_score(readings, sup))
                 levelled.append(free_score(readings, sup, level=True))
-                score, total = levelled_pair_sums(readings, sup.classify, psi)
+                score, total = pair_sums(readings, sup.classify, psi)
                 unbounded.append(score / total if total > 0.0 else 0.0)
             platform.apply(Command(0.8, 0.0))
             if frame.t >= 1.5:
